@@ -1,0 +1,21 @@
+"""The ``flagellum`` command line: one Typer app, one module per command group."""
+
+from __future__ import annotations
+
+import typer
+
+app = typer.Typer(
+    name="flagellum",
+    help="Elastohydrodynamics of beating flagella: simulate, analyse, track.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+# Each command module registers its commands on ``app`` when imported.
+# (command modules are imported below)
+
+
+def main() -> None:
+    """Entry point of the ``flagellum`` console script."""
+    app()
