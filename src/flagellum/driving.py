@@ -1,0 +1,92 @@
+"""Internal driving: a travelling wave of active bending/twisting moments.
+
+Along each material direction ``d_j`` (j = 1, 2, 3) the active moment at joint
+``n`` (arclength ``s_n = n ΔL``, n = 1 … N-1) is
+
+    M^a_j(s_n, t) = (A_j K_B / L) cos(k_j s_n − ω_j t),   ω_j = S_j⁴ K_B / (μ L⁴)
+
+(thesis eq. 3.22, with the dimensionless amplitude ``A``, wavenumber ``k`` and
+swimming number ``S``). The thesis drives along ``d3`` only; all three work.
+``S_j = 0`` and ``k_j = 0`` give a constant moment, i.e. a preferred curvature
+``−A_j / L``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class TravellingWave:
+    """Travelling wave of active moments along ``(d1, d2, d3)``.
+
+    Attributes
+    ----------
+    amplitude : ndarray, shape (3,)
+        Moment amplitudes ``A_j K_B / L`` (force × length).
+    wavenumber : ndarray, shape (3,)
+        ``k_j`` (radians per length).
+    angular_frequency : ndarray, shape (3,)
+        ``ω_j`` (radians per time).
+    joint_arclength : ndarray, shape (N - 1,)
+        ``s_n = n ΔL`` of each joint (length).
+    """
+
+    amplitude: np.ndarray
+    wavenumber: np.ndarray
+    angular_frequency: np.ndarray
+    joint_arclength: np.ndarray
+
+    @classmethod
+    def from_dimensionless(
+        cls,
+        S: np.ndarray,
+        A: np.ndarray,
+        k: np.ndarray,
+        *,
+        segments: int,
+        spacing: float,
+        bending_stiffness: float,
+        viscosity: float,
+    ) -> TravellingWave:
+        """Build the wave from the thesis's dimensionless ``S``, ``A``, ``k`` (each shape (3,))."""
+        length = segments * spacing
+        S = np.asarray(S, dtype=float)
+        return cls(
+            amplitude=np.asarray(A, dtype=float) * bending_stiffness / length,
+            wavenumber=np.asarray(k, dtype=float),
+            angular_frequency=S**4 * bending_stiffness / (viscosity * length**4),
+            joint_arclength=spacing * np.arange(1, segments, dtype=float),
+        )
+
+    @property
+    def drive_frequency(self) -> float:
+        """Fastest angular frequency ``max ω_j`` (radians per time); 0 when undriven."""
+        return float(np.max(self.angular_frequency))
+
+    @property
+    def period(self) -> float | None:
+        """Period ``2π / max ω_j`` of the fastest component (time), or None when undriven."""
+        w = self.drive_frequency
+        return 2.0 * np.pi / w if w > 0.0 else None
+
+    def moments(self, time: float) -> np.ndarray:
+        """Active moments at every joint.
+
+        Parameters
+        ----------
+        time : float
+            Time ``t``.
+
+        Returns
+        -------
+        ndarray, shape (N - 1, 3)
+            ``M^a_j(s_n, t)`` along the joint's ``(d1, d2, d3)`` (force × length).
+        """
+        phase = (
+            self.joint_arclength[:, None] * self.wavenumber[None, :]
+            - self.angular_frequency[None, :] * time
+        )
+        return self.amplitude[None, :] * np.cos(phase)

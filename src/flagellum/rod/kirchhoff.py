@@ -1,0 +1,283 @@
+"""Kinematics and internal forces of the discrete internally driven Kirchhoff rod (IDKR).
+
+The filament is ``N`` rigid spheres of radius ``a`` whose centres are ``ΔL``
+apart (thesis chapter 3; the exact discretisation of the authors' solver is in
+``shared/reference/NOTES.md``):
+
+* orientations ``q_n`` (unit quaternions, scalar first) give the material frame
+  ``(d1, d2, d3)_n`` (columns of ``R(q_n)``), with ``d1`` the tangent;
+* positions follow from the first centre by the "robot arm",
+  ``r_{n+1} = r_n + (ΔL/2)(d1_n + d1_{n+1})``, so the rod is inextensible and
+  unshearable by construction;
+* joint ``n`` (between segments ``n`` and ``n+1``) carries the midpoint
+  orientation ``q_mid = sqrt(q_{n+1} q_n^*) q_n`` and the material strain
+  ``(Ω1, Ω2, Ω3) = vec[2 q_mid^* (q_{n+1} - q_n)] / ΔL`` (twist, two curvatures);
+  its moment ``M = Σ_j (K_j Ω_j + M^a_j) d_j(q_mid)`` (``K_1 = K_T``,
+  ``K_2 = K_3 = K_B``) adds to the torque on segment ``n`` and subtracts from
+  segment ``n+1``;
+* the constraint force ``λ_n`` of joint ``n`` subtracts from the force on
+  segment ``n`` and adds to segment ``n+1``, with torques
+  ``-(ΔL/2) t_n × λ_n`` on ``n`` and ``-(ΔL/2) t_{n+1} × λ_n`` on ``n+1``;
+* non-neighbouring segments closer than ``sqrt(χ)`` with ``χ = 1.21 (2a)²``
+  repel with ``f_s ((χ - d²)/(χ - 4a²))³ (r_m - r_n)``, ``f_s = G`` (the reference
+  uses ``G = 100 K_B / L²``).
+
+All kernels work on preallocated arrays and are compiled with numba.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from flagellum.rotations import exp_map, quat_mul, rotation_matrix
+
+
+@dataclass(frozen=True)
+class RodParameters:
+    """Material and geometric constants of the discrete rod.
+
+    Attributes
+    ----------
+    segments : int
+        Number of segments ``N`` (≥ 3).
+    radius : float
+        Segment radius ``a`` (length).
+    spacing : float
+        Distance ``ΔL`` between neighbouring centres (length); ``L = N ΔL``.
+    bending_stiffness : float
+        ``K_B`` (force × length²).
+    twist_stiffness : float
+        ``K_T`` (force × length²).
+    steric_strength : float
+        Steric force scale ``G`` (force per length, multiplies a separation vector).
+    """
+
+    segments: int
+    radius: float
+    spacing: float
+    bending_stiffness: float
+    twist_stiffness: float
+    steric_strength: float
+
+    @property
+    def length(self) -> float:
+        """Filament length ``L = N ΔL``."""
+        return self.segments * self.spacing
+
+    @classmethod
+    def reference(
+        cls,
+        segments: int,
+        radius: float,
+        spacing: float,
+        bending_stiffness: float,
+        twist_stiffness: float,
+    ) -> RodParameters:
+        """Rod with the reference's steric strength ``G = 100 K_B / L²``."""
+        length = segments * spacing
+        return cls(
+            segments=segments,
+            radius=radius,
+            spacing=spacing,
+            bending_stiffness=bending_stiffness,
+            twist_stiffness=twist_stiffness,
+            steric_strength=100.0 * bending_stiffness / length**2,
+        )
+
+
+@numba.njit(cache=True)
+def place_segments(
+    first_position: np.ndarray,
+    increments: np.ndarray,
+    old_quaternions: np.ndarray,
+    spacing: float,
+    quaternions: np.ndarray,
+    frames: np.ndarray,
+    positions: np.ndarray,
+) -> None:
+    """Orientations, frames and positions from the unknowns of a step.
+
+    Parameters
+    ----------
+    first_position : ndarray, shape (3,)
+        Centre of the first segment ``r_1`` (length).
+    increments : ndarray, shape (N, 3)
+        Lie-algebra increments ``u_n`` (radians): ``q_n = exp(u_n) q_n(old)``.
+    old_quaternions : ndarray, shape (N, 4)
+        Orientations at the start of the step.
+    spacing : float
+        ``ΔL`` (length).
+    quaternions : ndarray, shape (N, 4)
+        Output: new orientations.
+    frames : ndarray, shape (N, 3, 3)
+        Output: ``R(q_n)`` (columns d1, d2, d3).
+    positions : ndarray, shape (N, 3)
+        Output: robot-arm centres (length).
+    """
+    n = increments.shape[0]
+    e = np.empty(4)
+    for i in range(n):
+        exp_map(increments[i], e)
+        quat_mul(e, old_quaternions[i], quaternions[i])
+        rotation_matrix(quaternions[i], frames[i])
+    half = 0.5 * spacing
+    for k in range(3):
+        positions[0, k] = first_position[k]
+    for i in range(n - 1):
+        for k in range(3):
+            positions[i + 1, k] = positions[i, k] + half * (frames[i, k, 0] + frames[i + 1, k, 0])
+
+
+@numba.njit(cache=True, inline="always")
+def _joint_frame(qa: np.ndarray, qb: np.ndarray, qmid: np.ndarray, strain: np.ndarray,
+                 spacing: float) -> None:
+    """Midpoint orientation and material strain of the joint between ``qa`` and ``qb``."""
+    # p = qb qa^*
+    a0, a1, a2, a3 = qa[0], -qa[1], -qa[2], -qa[3]
+    b0, b1, b2, b3 = qb[0], qb[1], qb[2], qb[3]
+    p0 = b0 * a0 - b1 * a1 - b2 * a2 - b3 * a3
+    p1 = b0 * a1 + a0 * b1 + b2 * a3 - b3 * a2
+    p2 = b0 * a2 + a0 * b2 + b3 * a1 - b1 * a3
+    p3 = b0 * a3 + a0 * b3 + b1 * a2 - b2 * a1
+    # sqrt of a unit quaternion: (p + 1) / |p + 1|
+    s0 = p0 + 1.0
+    nrm = math.sqrt(s0 * s0 + p1 * p1 + p2 * p2 + p3 * p3)
+    s0 /= nrm
+    s1 = p1 / nrm
+    s2 = p2 / nrm
+    s3 = p3 / nrm
+    # qmid = s qa
+    c0, c1, c2, c3 = qa[0], qa[1], qa[2], qa[3]
+    qmid[0] = s0 * c0 - s1 * c1 - s2 * c2 - s3 * c3
+    qmid[1] = s0 * c1 + c0 * s1 + s2 * c3 - s3 * c2
+    qmid[2] = s0 * c2 + c0 * s2 + s3 * c1 - s1 * c3
+    qmid[3] = s0 * c3 + c0 * s3 + s1 * c2 - s2 * c1
+    # strain = vec(2 qmid^* (qb - qa)) / ΔL
+    m0, m1, m2, m3 = qmid[0], -qmid[1], -qmid[2], -qmid[3]
+    d0 = qb[0] - qa[0]
+    d1 = qb[1] - qa[1]
+    d2 = qb[2] - qa[2]
+    d3 = qb[3] - qa[3]
+    f = 2.0 / spacing
+    strain[0] = f * (m0 * d1 + d0 * m1 + m2 * d3 - m3 * d2)
+    strain[1] = f * (m0 * d2 + d0 * m2 + m3 * d1 - m1 * d3)
+    strain[2] = f * (m0 * d3 + d0 * m3 + m1 * d2 - m2 * d1)
+
+
+@numba.njit(cache=True)
+def joint_strains(quaternions: np.ndarray, spacing: float) -> np.ndarray:
+    """Material strains ``(Ω1, Ω2, Ω3)`` of every joint.
+
+    Parameters
+    ----------
+    quaternions : ndarray, shape (N, 4)
+        Segment orientations, scalar first.
+    spacing : float
+        ``ΔL`` (length).
+
+    Returns
+    -------
+    ndarray, shape (N - 1, 3)
+        Twist ``Ω1`` and curvatures ``Ω2, Ω3`` (1/length) in the joint's material frame.
+    """
+    n = quaternions.shape[0]
+    out = np.empty((n - 1, 3))
+    qmid = np.empty(4)
+    for j in range(n - 1):
+        _joint_frame(quaternions[j], quaternions[j + 1], qmid, out[j], spacing)
+    return out
+
+
+@numba.njit(cache=True)
+def segment_forces(
+    quaternions: np.ndarray,
+    frames: np.ndarray,
+    positions: np.ndarray,
+    constraint_forces: np.ndarray,
+    active_moments: np.ndarray,
+    spacing: float,
+    radius: float,
+    bending_stiffness: float,
+    twist_stiffness: float,
+    steric_strength: float,
+    force_torque: np.ndarray,
+) -> None:
+    """Total non-hydrodynamic force and torque on every segment.
+
+    Parameters
+    ----------
+    quaternions : ndarray, shape (N, 4)
+        Orientations.
+    frames : ndarray, shape (N, 3, 3)
+        ``R(q_n)``.
+    positions : ndarray, shape (N, 3)
+        Centres (length).
+    constraint_forces : ndarray, shape (N - 1, 3)
+        ``λ_n`` of each joint (force).
+    active_moments : ndarray, shape (N - 1, 3)
+        Active moment components ``M^a_j`` along the joint's ``(d1, d2, d3)`` (force × length).
+    spacing, radius : float
+        ``ΔL`` and ``a`` (length).
+    bending_stiffness, twist_stiffness : float
+        ``K_B`` and ``K_T`` (force × length²).
+    steric_strength : float
+        ``G`` (force per length²·length: multiplies a separation vector).
+    force_torque : ndarray, shape (N, 6)
+        Output: force (3) then torque (3) on each segment, lab frame.
+    """
+    n = positions.shape[0]
+    force_torque[:, :] = 0.0
+    qmid = np.empty(4)
+    strain = np.empty(3)
+    rmid = np.empty((3, 3))
+    half = 0.5 * spacing
+    for j in range(n - 1):
+        _joint_frame(quaternions[j], quaternions[j + 1], qmid, strain, spacing)
+        rotation_matrix(qmid, rmid)
+        m1 = twist_stiffness * strain[0] + active_moments[j, 0]
+        m2 = bending_stiffness * strain[1] + active_moments[j, 1]
+        m3 = bending_stiffness * strain[2] + active_moments[j, 2]
+        lx = constraint_forces[j, 0]
+        ly = constraint_forces[j, 1]
+        lz = constraint_forces[j, 2]
+        ta = frames[j]
+        tb = frames[j + 1]
+        for k in range(3):
+            mk = rmid[k, 0] * m1 + rmid[k, 1] * m2 + rmid[k, 2] * m3
+            force_torque[j, 3 + k] += mk
+            force_torque[j + 1, 3 + k] -= mk
+        force_torque[j, 0] -= lx
+        force_torque[j, 1] -= ly
+        force_torque[j, 2] -= lz
+        force_torque[j + 1, 0] += lx
+        force_torque[j + 1, 1] += ly
+        force_torque[j + 1, 2] += lz
+        # -(ΔL/2) t × λ on both segments
+        force_torque[j, 3] -= half * (ta[1, 0] * lz - ta[2, 0] * ly)
+        force_torque[j, 4] -= half * (ta[2, 0] * lx - ta[0, 0] * lz)
+        force_torque[j, 5] -= half * (ta[0, 0] * ly - ta[1, 0] * lx)
+        force_torque[j + 1, 3] -= half * (tb[1, 0] * lz - tb[2, 0] * ly)
+        force_torque[j + 1, 4] -= half * (tb[2, 0] * lx - tb[0, 0] * lz)
+        force_torque[j + 1, 5] -= half * (tb[0, 0] * ly - tb[1, 0] * lx)
+    # steric repulsion between non-neighbours
+    chi = 1.21 * 4.0 * radius * radius
+    denom = chi - 4.0 * radius * radius
+    for m in range(n):
+        for p in range(m + 2, n):
+            dx = positions[m, 0] - positions[p, 0]
+            dy = positions[m, 1] - positions[p, 1]
+            dz = positions[m, 2] - positions[p, 2]
+            d2 = dx * dx + dy * dy + dz * dz
+            if d2 < chi:
+                w = (chi - d2) / denom
+                f = steric_strength * w * w * w
+                force_torque[m, 0] += f * dx
+                force_torque[m, 1] += f * dy
+                force_torque[m, 2] += f * dz
+                force_torque[p, 0] -= f * dx
+                force_torque[p, 1] -= f * dy
+                force_torque[p, 2] -= f * dz

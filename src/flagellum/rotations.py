@@ -1,0 +1,154 @@
+"""Unit quaternions and their Lie algebra, as numba kernels on arrays.
+
+Conventions (thesis appendix 10.2): a quaternion is stored scalar first,
+``q = (w, x, y, z)``; the product is ``pq = (p0 q0 - p·q, p0 q + q0 p + p × q)``;
+the rotation matrix ``R(q)`` of eq. (10.13) maps the lab axes to the material
+frame, so that ``d1, d2, d3`` are the columns of ``R(q)``. A Lie-algebra element
+``u`` (a 3-vector, radians) maps to ``exp(u) = (cos(|u|/2), sin(|u|/2) u/|u|)``,
+the rotation by ``|u|`` about ``u/|u|``, and orientations are updated by left
+multiplication, ``q(t + Δt) = exp(u) q(t)``, so that ``u ≈ ω Δt`` for a lab-frame
+angular velocity ``ω``.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+_SMALL = 1e-6
+
+
+@numba.njit(cache=True, inline="always")
+def quat_mul(p: np.ndarray, q: np.ndarray, out: np.ndarray) -> None:
+    """Quaternion product ``out = p q`` (all shape (4,), scalar first)."""
+    p0, p1, p2, p3 = p[0], p[1], p[2], p[3]
+    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
+    out[0] = p0 * q0 - p1 * q1 - p2 * q2 - p3 * q3
+    out[1] = p0 * q1 + q0 * p1 + p2 * q3 - p3 * q2
+    out[2] = p0 * q2 + q0 * p2 + p3 * q1 - p1 * q3
+    out[3] = p0 * q3 + q0 * p3 + p1 * q2 - p2 * q1
+
+
+@numba.njit(cache=True, inline="always")
+def exp_map(u: np.ndarray, out: np.ndarray) -> None:
+    """Exponential map of a Lie-algebra element ``u`` (3,) to a unit quaternion ``out`` (4,)."""
+    theta = math.sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2])
+    half = 0.5 * theta
+    if theta < _SMALL:
+        # sin(θ/2)/θ = 1/2 - θ²/48 + O(θ⁴)
+        s = 0.5 - theta * theta / 48.0
+        c = 1.0 - half * half / 2.0 + half**4 / 24.0
+    else:
+        s = math.sin(half) / theta
+        c = math.cos(half)
+    out[0] = c
+    out[1] = s * u[0]
+    out[2] = s * u[1]
+    out[3] = s * u[2]
+
+
+@numba.njit(cache=True, inline="always")
+def dexp_inv(u: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
+    """Inverse differential of the exponential map, ``out = dexp⁻¹_u(w)`` (all shape (3,)).
+
+    ``dexp⁻¹_u(w) = w - ½ u × w - [(|u| cot(|u|/2) - 2) / (2|u|²)] u × (u × w)``
+    (thesis eq. after 3.33), with the series ``-1/12 - |u|²/720`` of the bracket
+    for small ``|u|``.
+    """
+    t2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2]
+    theta = math.sqrt(t2)
+    if theta < 1e-4:
+        coef = -1.0 / 12.0 - t2 / 720.0
+    else:
+        coef = (theta / math.tan(0.5 * theta) - 2.0) / (2.0 * t2)
+    c0 = u[1] * w[2] - u[2] * w[1]
+    c1 = u[2] * w[0] - u[0] * w[2]
+    c2 = u[0] * w[1] - u[1] * w[0]
+    cc0 = u[1] * c2 - u[2] * c1
+    cc1 = u[2] * c0 - u[0] * c2
+    cc2 = u[0] * c1 - u[1] * c0
+    out[0] = w[0] - 0.5 * c0 - coef * cc0
+    out[1] = w[1] - 0.5 * c1 - coef * cc1
+    out[2] = w[2] - 0.5 * c2 - coef * cc2
+
+
+@numba.njit(cache=True, inline="always")
+def rotation_matrix(q: np.ndarray, out: np.ndarray) -> None:
+    """Rotation matrix ``R(q)`` (3, 3) of a unit quaternion (eq. 10.13); columns are d1, d2, d3."""
+    q0, q1, q2, q3 = q[0], q[1], q[2], q[3]
+    out[0, 0] = 2.0 * q0 * q0 - 1.0 + 2.0 * q1 * q1
+    out[0, 1] = 2.0 * q1 * q2 - 2.0 * q0 * q3
+    out[0, 2] = 2.0 * q1 * q3 + 2.0 * q0 * q2
+    out[1, 0] = 2.0 * q1 * q2 + 2.0 * q0 * q3
+    out[1, 1] = 2.0 * q0 * q0 - 1.0 + 2.0 * q2 * q2
+    out[1, 2] = 2.0 * q2 * q3 - 2.0 * q0 * q1
+    out[2, 0] = 2.0 * q1 * q3 - 2.0 * q0 * q2
+    out[2, 1] = 2.0 * q2 * q3 + 2.0 * q0 * q1
+    out[2, 2] = 2.0 * q0 * q0 - 1.0 + 2.0 * q3 * q3
+
+
+@numba.njit(cache=True)
+def frames(quaternions: np.ndarray) -> np.ndarray:
+    """Material frames of many orientations.
+
+    Parameters
+    ----------
+    quaternions : ndarray, shape (N, 4)
+        Unit quaternions, scalar first.
+
+    Returns
+    -------
+    ndarray, shape (N, 3, 3)
+        ``R(q_n)``; ``[n, :, j]`` is the material vector ``d_{j+1}`` of segment ``n``.
+    """
+    n = quaternions.shape[0]
+    out = np.empty((n, 3, 3))
+    for i in range(n):
+        rotation_matrix(quaternions[i], out[i])
+    return out
+
+
+@numba.njit(cache=True)
+def exp_map_many(u: np.ndarray) -> np.ndarray:
+    """Exponential map of many Lie-algebra elements ``u`` (N, 3) → unit quaternions (N, 4)."""
+    n = u.shape[0]
+    out = np.empty((n, 4))
+    for i in range(n):
+        exp_map(u[i], out[i])
+    return out
+
+
+@numba.njit(cache=True)
+def quat_mul_many(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Row-wise quaternion products ``p_n q_n`` of (N, 4) arrays → (N, 4)."""
+    n = p.shape[0]
+    out = np.empty((n, 4))
+    for i in range(n):
+        quat_mul(p[i], q[i], out[i])
+    return out
+
+
+def log_map(q: np.ndarray) -> np.ndarray:
+    """Logarithm of unit quaternions: the rotation vectors ``u`` with ``exp(u) = ±q``.
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 4)
+        Unit quaternions, scalar first.
+
+    Returns
+    -------
+    ndarray, shape (..., 3)
+        Rotation vectors (radians), of norm at most π.
+    """
+    q = np.asarray(q, dtype=float)
+    sign = np.where(q[..., :1] < 0.0, -1.0, 1.0)
+    q = q * sign
+    v = q[..., 1:]
+    s = np.linalg.norm(v, axis=-1, keepdims=True)
+    theta = 2.0 * np.arctan2(s, q[..., :1])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        scale = np.where(s > 1e-12, theta / np.where(s > 0, s, 1.0), 2.0)
+    return v * scale

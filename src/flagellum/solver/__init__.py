@@ -1,0 +1,16 @@
+"""Implicit time stepping of the rod: residual, approximate Jacobians, bad Broyden, steps."""
+
+from flagellum.solver.broyden import BroydenResult, bad_broyden
+from flagellum.solver.residual import StepCoefficients, StepResidual
+from flagellum.solver.stepper import RodState, StepFailure, Stepper, StepReport
+
+__all__ = [
+    "BroydenResult",
+    "RodState",
+    "StepCoefficients",
+    "StepFailure",
+    "StepReport",
+    "StepResidual",
+    "Stepper",
+    "bad_broyden",
+]

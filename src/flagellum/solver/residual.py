@@ -1,0 +1,203 @@
+"""The nonlinear system of one implicit time step.
+
+Unknowns ``X`` (6N): the first centre ``r_1`` (3), the Lie-algebra increments
+``u_n`` (3N) and the joint constraint forces ``λ_n`` (3(N-1)). Equations (6N):
+for every segment the position equation
+
+    r_n(X) − a₁ r_n(t) − a₂ r_n(t−h') − β h v_n = 0
+
+(``r_n(X)`` is the robot-arm position) and the orientation equation
+
+    u_n − c u_n(t) − β h dexp⁻¹_{u_n}(ω_n) = 0,
+
+with ``(v, ω) = M (F, T)`` from the hydrodynamic mobility. Backward Euler is
+``a₁ = 1, a₂ = c = 0, β = 1``; the variable-step BDF2 with step ratio
+``ρ = h / h'`` is ``a₁ = (1+ρ)²/(1+2ρ)``, ``a₂ = −ρ²/(1+2ρ)``, ``c = ρ²/(1+2ρ)``,
+``β = (1+ρ)/(1+2ρ)`` (``4/3, −1/3, 1/3, 2/3`` at ``ρ = 1``, thesis eqs. 3.38–3.40).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from flagellum.rod.kirchhoff import RodParameters, place_segments, segment_forces
+from flagellum.rotations import dexp_inv
+
+
+@dataclass(frozen=True)
+class StepCoefficients:
+    """Coefficients of the implicit multistep formula (see module docstring)."""
+
+    a1: float
+    a2: float
+    c: float
+    beta: float
+    step: float
+
+    @classmethod
+    def backward_euler(cls, step: float) -> StepCoefficients:
+        """First-order backward Euler of step ``h``."""
+        return cls(1.0, 0.0, 0.0, 1.0, step)
+
+    @classmethod
+    def bdf2(cls, step: float, previous_step: float) -> StepCoefficients:
+        """Variable-step BDF2 of step ``h`` after a step ``h'``."""
+        rho = step / previous_step
+        d = 1.0 + 2.0 * rho
+        return cls((1.0 + rho) ** 2 / d, -(rho**2) / d, rho**2 / d, (1.0 + rho) / d, step)
+
+
+@numba.njit(cache=True)
+def _assemble(
+    unknowns: np.ndarray,
+    positions: np.ndarray,
+    velocities: np.ndarray,
+    old_positions: np.ndarray,
+    older_positions: np.ndarray,
+    old_increments: np.ndarray,
+    a1: float,
+    a2: float,
+    c: float,
+    bh: float,
+    out: np.ndarray,
+) -> None:
+    n = positions.shape[0]
+    w = np.empty(3)
+    u = np.empty(3)
+    g = np.empty(3)
+    for i in range(n):
+        for k in range(3):
+            out[3 * i + k] = (
+                positions[i, k]
+                - a1 * old_positions[i, k]
+                - a2 * older_positions[i, k]
+                - bh * velocities[6 * i + k]
+            )
+    off = 3 * n
+    for i in range(n):
+        for k in range(3):
+            u[k] = unknowns[3 + 3 * i + k]
+            w[k] = velocities[6 * i + 3 + k]
+        dexp_inv(u, w, g)
+        for k in range(3):
+            out[off + 3 * i + k] = u[k] - c * old_increments[i, k] - bh * g[k]
+
+
+class StepResidual:
+    """Residual ``f(X)`` of one implicit step, with every buffer allocated once.
+
+    Parameters
+    ----------
+    rod : RodParameters
+        The filament.
+    hydrodynamics : object
+        Anything with ``mobility(positions (N,3), tangents (N,3)) -> (6N, 6N)``.
+    """
+
+    def __init__(self, rod: RodParameters, hydrodynamics) -> None:
+        n = rod.segments
+        self.rod = rod
+        self.hydrodynamics = hydrodynamics
+        self.size = 6 * n
+        self.quaternions = np.empty((n, 4))
+        self.frames = np.empty((n, 3, 3))
+        self.positions = np.empty((n, 3))
+        self.tangents = np.empty((n, 3))
+        self.force_torque = np.empty((n, 6))
+        self._velocities = np.empty(6 * n)
+        # step context, set by ``prepare``
+        self.old_quaternions = np.empty((n, 4))
+        self.old_positions = np.empty((n, 3))
+        self.older_positions = np.empty((n, 3))
+        self.old_increments = np.empty((n, 3))
+        self.active_moments = np.zeros((n - 1, 3))
+        self.coefficients = StepCoefficients.backward_euler(1.0)
+
+    def prepare(
+        self,
+        old_quaternions: np.ndarray,
+        old_positions: np.ndarray,
+        older_positions: np.ndarray,
+        old_increments: np.ndarray,
+        active_moments: np.ndarray,
+        coefficients: StepCoefficients,
+    ) -> None:
+        """Set the history, driving and coefficients of the step to be solved."""
+        self.old_quaternions[:] = old_quaternions
+        self.old_positions[:] = old_positions
+        self.older_positions[:] = older_positions
+        self.old_increments[:] = old_increments
+        self.active_moments[:] = active_moments
+        self.coefficients = coefficients
+
+    def configure(self, unknowns: np.ndarray) -> None:
+        """Place the segments and compute the forces and torques for ``unknowns`` (6N,)."""
+        n = self.rod.segments
+        rod = self.rod
+        place_segments(
+            unknowns[:3],
+            unknowns[3 : 3 + 3 * n].reshape(n, 3),
+            self.old_quaternions,
+            rod.spacing,
+            self.quaternions,
+            self.frames,
+            self.positions,
+        )
+        segment_forces(
+            self.quaternions,
+            self.frames,
+            self.positions,
+            unknowns[3 + 3 * n :].reshape(n - 1, 3),
+            self.active_moments,
+            rod.spacing,
+            rod.radius,
+            rod.bending_stiffness,
+            rod.twist_stiffness,
+            rod.steric_strength,
+            self.force_torque,
+        )
+        self.tangents[:] = self.frames[:, :, 0]
+
+    def velocities(self) -> np.ndarray:
+        """Segment velocities and angular velocities (6N,) of the configured state."""
+        mobility = self.hydrodynamics.mobility(self.positions, self.tangents)
+        np.dot(mobility, self.force_torque.reshape(-1), out=self._velocities)
+        return self._velocities
+
+    def __call__(self, unknowns: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """Evaluate ``f(X)``.
+
+        Parameters
+        ----------
+        unknowns : ndarray, shape (6N,)
+            ``(r_1, u_1 … u_N, λ_1 … λ_{N-1})``.
+        out : ndarray, shape (6N,), optional
+            Where to write the residual.
+
+        Returns
+        -------
+        ndarray, shape (6N,)
+            Position residuals of all segments (3N, length), then orientation residuals (3N, rad).
+        """
+        if out is None:
+            out = np.empty(self.size)
+        self.configure(unknowns)
+        v = self.velocities()
+        c = self.coefficients
+        _assemble(
+            unknowns,
+            self.positions,
+            v,
+            self.old_positions,
+            self.older_positions,
+            self.old_increments,
+            c.a1,
+            c.a2,
+            c.c,
+            c.beta * c.step,
+            out,
+        )
+        return out

@@ -1,0 +1,345 @@
+"""One implicit step of the rod: guess, approximate Jacobian, Broyden, retries.
+
+The first step is backward Euler, every later one the variable-step BDF2 (see
+:mod:`flagellum.solver.residual`). A step that Broyden cannot converge in its
+budget is first retried with a freshly computed Jacobian, then split into two
+half steps that end at the same time (recursively, up to ``max_retries``
+halvings); if that fails too, :class:`StepFailure` is raised and the caller
+keeps everything saved so far.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from flagellum.driving import TravellingWave
+from flagellum.rod.kirchhoff import RodParameters
+from flagellum.solver.broyden import bad_broyden
+from flagellum.solver.jacobian import SelfMobility, finite_difference_jacobian
+from flagellum.solver.residual import StepCoefficients, StepResidual
+
+
+class StepFailure(RuntimeError):
+    """A step could not be solved, even as sub-steps."""
+
+
+@dataclass
+class RodState:
+    """Everything the next step depends on.
+
+    Attributes
+    ----------
+    time : float
+        Current time.
+    step : int
+        Number of (full, scheduled) steps taken so far.
+    positions : ndarray, shape (N, 3)
+        Segment centres now.
+    quaternions : ndarray, shape (N, 4)
+        Orientations now (scalar first).
+    previous_positions : ndarray, shape (N, 3)
+        Centres one (sub-)step earlier (equal to ``positions`` before the first step).
+    increments : ndarray, shape (N, 3)
+        Lie-algebra increments ``u`` of the last (sub-)step (zero before the first).
+    previous_increments : ndarray, shape (N, 3)
+        Increments of the (sub-)step before that.
+    constraint_forces : ndarray, shape (N - 1, 3)
+        Joint forces ``λ`` of the last (sub-)step.
+    last_step : float
+        Size of the last (sub-)step; 0 before the first (the next is then backward Euler).
+    previous_step : float
+        Size of the (sub-)step before that; 0 if none.
+    """
+
+    time: float
+    step: int
+    positions: np.ndarray
+    quaternions: np.ndarray
+    previous_positions: np.ndarray
+    increments: np.ndarray
+    previous_increments: np.ndarray
+    constraint_forces: np.ndarray
+    last_step: float = 0.0
+    previous_step: float = 0.0
+
+    ARRAYS = (
+        "positions",
+        "quaternions",
+        "previous_positions",
+        "increments",
+        "previous_increments",
+        "constraint_forces",
+    )
+
+    @classmethod
+    def at_rest(cls, positions: np.ndarray, quaternions: np.ndarray) -> RodState:
+        """Initial state with no history, at ``t = 0``."""
+        n = positions.shape[0]
+        return cls(
+            time=0.0,
+            step=0,
+            positions=np.array(positions, dtype=float),
+            quaternions=np.array(quaternions, dtype=float),
+            previous_positions=np.array(positions, dtype=float),
+            increments=np.zeros((n, 3)),
+            previous_increments=np.zeros((n, 3)),
+            constraint_forces=np.zeros((n - 1, 3)),
+        )
+
+    def copy(self) -> RodState:
+        """Deep copy."""
+        return replace(self, **{k: getattr(self, k).copy() for k in self.ARRAYS})
+
+
+@dataclass
+class StepReport:
+    """What one scheduled step cost.
+
+    Attributes
+    ----------
+    iterations : int
+        Broyden iterations, summed over attempts and sub-steps.
+    retries : int
+        Number of times the step (or a sub-step) was split in two.
+    jacobians : int
+        Approximate Jacobians computed.
+    """
+
+    iterations: int = 0
+    retries: int = 0
+    jacobians: int = 0
+
+
+@dataclass
+class JacobianAnchor:
+    """The inputs from which the current approximate inverse Jacobian was computed.
+
+    Keeping these (a few kilobytes) instead of the matrix lets a resumed run
+    rebuild exactly the same matrix.
+    """
+
+    unknowns: np.ndarray
+    old_quaternions: np.ndarray
+    old_positions: np.ndarray
+    older_positions: np.ndarray
+    old_increments: np.ndarray
+    active_moments: np.ndarray
+    coefficients: StepCoefficients
+    extra: dict = field(default_factory=dict)
+
+
+class Stepper:
+    """Implicit stepper of an internally driven Kirchhoff rod.
+
+    Parameters
+    ----------
+    rod : RodParameters
+        The filament.
+    hydrodynamics : object
+        ``mobility(positions, tangents) -> (6N, 6N)``.
+    driving : TravellingWave
+        Active moments.
+    viscosity : float
+        ``μ``, for the local (self-mobility) Jacobian.
+    tolerance : float
+        Accept a step when every residual component is below this (absolute).
+    max_iterations : int
+        Broyden budget per attempt.
+    jacobian : {"full", "local"}
+        Approximate Jacobian (see :mod:`flagellum.solver.jacobian`).
+    max_retries : int
+        How many times a failing step may be halved.
+    refresh_after : int
+        Recompute the full Jacobian before the next step when a step needed more
+        iterations than this. (The local one is recomputed every step.)
+    local_hydrodynamics : object, optional
+        Mobility for the ``"local"`` Jacobian; defaults to the isolated-sphere one.
+    """
+
+    def __init__(
+        self,
+        rod: RodParameters,
+        hydrodynamics,
+        driving: TravellingWave,
+        *,
+        viscosity: float,
+        tolerance: float,
+        max_iterations: int,
+        jacobian: str = "full",
+        max_retries: int = 3,
+        refresh_after: int = 10,
+        local_hydrodynamics=None,
+    ) -> None:
+        if jacobian not in ("full", "local"):
+            raise ValueError(f"jacobian must be 'full' or 'local', not {jacobian!r}")
+        self.rod = rod
+        self.driving = driving
+        self.tolerance = tolerance
+        self.max_iterations = max_iterations
+        self.jacobian = jacobian
+        self.max_retries = max_retries
+        self.refresh_after = refresh_after
+        self.residual = StepResidual(rod, hydrodynamics)
+        if jacobian == "full":
+            jac_hydro = hydrodynamics
+        else:
+            jac_hydro = local_hydrodynamics or SelfMobility(rod.segments, rod.radius, viscosity)
+        self._jacobian_residual = StepResidual(rod, jac_hydro)
+        self._inverse: np.ndarray | None = None
+        self.anchor: JacobianAnchor | None = None
+        self._stale = True
+
+    # -- Jacobian management -------------------------------------------------
+    def _compute_inverse(self, anchor: JacobianAnchor) -> np.ndarray:
+        r = self._jacobian_residual
+        r.prepare(
+            anchor.old_quaternions,
+            anchor.old_positions,
+            anchor.older_positions,
+            anchor.old_increments,
+            anchor.active_moments,
+            anchor.coefficients,
+        )
+        jac = finite_difference_jacobian(r, anchor.unknowns)
+        return np.linalg.inv(jac)
+
+    def restore_anchor(self, anchor: JacobianAnchor | None) -> None:
+        """Rebuild the approximate inverse Jacobian from a saved anchor (for resuming)."""
+        self.anchor = anchor
+        self._inverse = None if anchor is None else self._compute_inverse(anchor)
+        self._stale = anchor is None
+
+    def _refresh(self, guess: np.ndarray, report: StepReport) -> None:
+        r = self.residual
+        self.anchor = JacobianAnchor(
+            unknowns=guess.copy(),
+            old_quaternions=r.old_quaternions.copy(),
+            old_positions=r.old_positions.copy(),
+            older_positions=r.older_positions.copy(),
+            old_increments=r.old_increments.copy(),
+            active_moments=r.active_moments.copy(),
+            coefficients=r.coefficients,
+        )
+        self._inverse = self._compute_inverse(self.anchor)
+        self._stale = False
+        report.jacobians += 1
+
+    def _needs_refresh(self, coefficients: StepCoefficients) -> bool:
+        if self._inverse is None or self._stale or self.jacobian == "local":
+            return True
+        a = self.anchor.coefficients
+        return abs(a.beta * a.step - coefficients.beta * coefficients.step) > 1e-12 * abs(
+            coefficients.beta * coefficients.step
+        )
+
+    # -- stepping -------------------------------------------------------------
+    def _guess(self, state: RodState, coefficients: StepCoefficients) -> np.ndarray:
+        n = self.rod.segments
+        x = np.empty(6 * n)
+        if state.last_step > 0.0:
+            rho = coefficients.step / state.last_step
+            r1 = state.positions[0] + rho * (state.positions[0] - state.previous_positions[0])
+            if state.previous_step > 0.0:
+                u = rho * (2.0 * state.increments - state.previous_increments)
+            else:
+                u = rho * 2.0 * state.increments
+        else:
+            r1 = state.positions[0]
+            u = np.zeros((n, 3))
+        x[:3] = r1
+        x[3 : 3 + 3 * n] = u.reshape(-1)
+        x[3 + 3 * n :] = state.constraint_forces.reshape(-1)
+        return x
+
+    def _attempt(self, state: RodState, step: float, report: StepReport) -> RodState | None:
+        n = self.rod.segments
+        if state.last_step > 0.0:
+            coefficients = StepCoefficients.bdf2(step, state.last_step)
+            older = state.previous_positions
+        else:
+            coefficients = StepCoefficients.backward_euler(step)
+            older = state.positions
+        self.residual.prepare(
+            state.quaternions,
+            state.positions,
+            older,
+            state.increments,
+            self.driving.moments(state.time),
+            coefficients,
+        )
+        guess = self._guess(state, coefficients)
+        fresh = False
+        if self._needs_refresh(coefficients):
+            self._refresh(guess, report)
+            fresh = True
+        result = bad_broyden(
+            self.residual, guess, self._inverse, self.tolerance, self.max_iterations
+        )
+        report.iterations += result.iterations
+        if not result.converged and not fresh:
+            self._refresh(guess, report)
+            result = bad_broyden(
+                self.residual, guess, self._inverse, self.tolerance, self.max_iterations
+            )
+            report.iterations += result.iterations
+        if not result.converged:
+            self._stale = True
+            self.last_failure = result.reason
+            return None
+        if result.iterations > self.refresh_after:
+            self._stale = True
+        x = result.solution
+        self.residual.configure(x)
+        return RodState(
+            time=state.time + step,
+            step=state.step,
+            positions=self.residual.positions.copy(),
+            quaternions=self.residual.quaternions.copy(),
+            previous_positions=state.positions.copy(),
+            increments=x[3 : 3 + 3 * n].reshape(n, 3).copy(),
+            previous_increments=state.increments.copy(),
+            constraint_forces=x[3 + 3 * n :].reshape(n - 1, 3).copy(),
+            last_step=step,
+            previous_step=state.last_step,
+        )
+
+    def _advance(self, state: RodState, end_time: float, depth: int,
+                 report: StepReport) -> RodState:
+        step = end_time - state.time
+        new = self._attempt(state, step, report)
+        if new is not None:
+            new.time = end_time
+            return new
+        if depth >= self.max_retries:
+            raise StepFailure(
+                f"the step from t = {state.time:.6g} to t = {end_time:.6g} did not converge "
+                f"even after {depth} halvings ({self.last_failure})"
+            )
+        report.retries += 1
+        middle = state.time + 0.5 * step
+        half = self._advance(state, middle, depth + 1, report)
+        return self._advance(half, end_time, depth + 1, report)
+
+    def advance(self, state: RodState, end_time: float) -> tuple[RodState, StepReport]:
+        """Take one scheduled step from ``state.time`` to exactly ``end_time``.
+
+        Returns
+        -------
+        state : RodState
+            The new state (``step`` incremented by one).
+        report : StepReport
+            Iterations, retries and Jacobians of the step.
+
+        Raises
+        ------
+        StepFailure
+            If the step fails even after ``max_retries`` halvings.
+        """
+        if not end_time > state.time:
+            raise ValueError(f"end_time {end_time!r} must be after the state's time {state.time!r}")
+        report = StepReport()
+        new = self._advance(state, end_time, 0, report)
+        new.step = state.step + 1
+        return new, report
