@@ -1,0 +1,247 @@
+"""The hydrodynamics interface used by the time stepper, its two models and a factory.
+
+The solver calls :meth:`Hydrodynamics.mobility` every Broyden iteration; the models below
+fill one preallocated (6N, 6N) buffer in place (numba kernels) and return it, so callers
+must use (or copy) the result before the next call on the same object.
+"""
+
+from __future__ import annotations
+
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from flagellum.hydro import _validation as _v
+from flagellum.hydro.rft import check_rft_status, fill_rft
+from flagellum.hydro.rpy import fill_mobility
+
+__all__ = ["RFT", "RPY", "Hydrodynamics", "make_hydrodynamics"]
+
+
+@runtime_checkable
+class Hydrodynamics(Protocol):
+    """Anything that maps a filament configuration to its grand mobility matrix."""
+
+    def mobility(self, positions: np.ndarray, tangents: np.ndarray) -> np.ndarray:
+        """Mobility of the segments.
+
+        Parameters
+        ----------
+        positions : numpy.ndarray, shape (N, 3)
+            Segment centres (length).
+        tangents : numpy.ndarray, shape (N, 3)
+            Segment tangents d1 (unit vectors).
+
+        Returns
+        -------
+        numpy.ndarray, shape (6N, 6N)
+            Particle-major mobility (rows ``v, ω`` per segment, columns ``F, T``); may be an
+            internal buffer that the next call overwrites.
+        """
+        ...
+
+
+class _BufferedModel:
+    """Shared buffer handling and the ``velocities`` convenience method."""
+
+    _buffer: np.ndarray
+
+    def _out(self, n: int) -> np.ndarray:
+        if self._buffer.shape[0] != 6 * n:
+            self._buffer = np.empty((6 * n, 6 * n))
+        return self._buffer
+
+    def mobility(self, positions: np.ndarray, tangents: np.ndarray) -> np.ndarray:
+        raise NotImplementedError
+
+    def velocities(
+        self, positions: np.ndarray, tangents: np.ndarray, force_torque: np.ndarray
+    ) -> np.ndarray:
+        """Segment velocities for given forces and torques.
+
+        Parameters
+        ----------
+        positions : array_like, shape (N, 3)
+            Segment centres (length).
+        tangents : array_like, shape (N, 3)
+            Segment tangents d1.
+        force_torque : array_like, shape (6N,)
+            Particle-major ``(F_1, T_1, F_2, T_2, ...)`` (force, force · length).
+
+        Returns
+        -------
+        numpy.ndarray, shape (6N,)
+            Particle-major ``(v_1, ω_1, v_2, ω_2, ...)`` (length/time, 1/time); a new array.
+        """
+        m = self.mobility(positions, tangents)
+        ft = np.asarray(force_torque, dtype=np.float64)
+        if ft.shape != (m.shape[0],):
+            raise ValueError(
+                f"force_torque must have shape ({m.shape[0]},) (6 per segment, particle-major); "
+                f"got {ft.shape}"
+            )
+        if not np.isfinite(ft).all():
+            raise ValueError("force_torque must be finite")
+        return m @ ft
+
+
+class RPY(_BufferedModel):
+    """Rotne-Prager-Yamakawa spheres, optionally above a no-slip wall at ``z = 0``.
+
+    Parameters
+    ----------
+    radius : float
+        Sphere radius a (length), > 0.
+    viscosity : float
+        Dynamic viscosity μ (force · time / length²), > 0.
+    wall : bool, default False
+        Swan & Brady (2007) image terms of a wall at ``z = 0``.
+    tensors : {"swan-brady", "authors"}, default "swan-brady"
+        Correct tensors, or the published (authors') computation; see
+        :func:`flagellum.hydro.mobility_matrix`.
+    """
+
+    def __init__(
+        self, radius: float, viscosity: float, wall: bool = False, tensors: str = "swan-brady"
+    ) -> None:
+        self.radius = _v.positive_scalar(radius, "radius", "length")
+        self.viscosity = _v.positive_scalar(viscosity, "viscosity", "force·time/length²")
+        self.wall = _v.wall_flag(wall)
+        self._authors = _v.tensors_choice(tensors)
+        self.tensors = tensors
+        self._buffer = np.empty((0, 0))
+
+    def mobility(self, positions: np.ndarray, tangents: np.ndarray | None = None) -> np.ndarray:
+        """RPY mobility of spheres at ``positions``; ``tangents`` is ignored.
+
+        Parameters
+        ----------
+        positions : array_like, shape (N, 3)
+            Sphere centres (length); ``z >= radius`` with a wall.
+        tangents : array_like, shape (N, 3), optional
+            Unused (the spheres are isotropic); accepted for the common interface.
+
+        Returns
+        -------
+        numpy.ndarray, shape (6N, 6N)
+            The mobility, in an internal buffer overwritten by the next call.
+        """
+        pos, lowest = _v.point_array(positions, "positions")
+        if self.wall:
+            _v.check_above_wall(pos, lowest, self.radius)
+        out = self._out(pos.shape[0])
+        fill_mobility(pos, self.radius, self.viscosity, self.wall, self._authors, out)
+        return out
+
+    def __repr__(self) -> str:
+        return (
+            f"RPY(radius={self.radius!r}, viscosity={self.viscosity!r}, wall={self.wall!r}, "
+            f"tensors={self.tensors!r})"
+        )
+
+
+class RFT(_BufferedModel):
+    """Resistive force theory (block-diagonal, local drag), optionally near a wall.
+
+    Parameters
+    ----------
+    radius : float
+        Segment radius a (length), > 0.
+    viscosity : float
+        Dynamic viscosity μ (force · time / length²), > 0.
+    spacing : float
+        Segment length ΔL (length), > 0.
+    length : float
+        Filament length L = N ΔL (length), > 0.
+    wall : bool, default False
+        Katz et al. (1975) coefficients for a wall at ``z = 0``.
+    """
+
+    def __init__(
+        self, radius: float, viscosity: float, spacing: float, length: float, wall: bool = False
+    ) -> None:
+        self.radius = _v.positive_scalar(radius, "radius", "length")
+        self.viscosity = _v.positive_scalar(viscosity, "viscosity", "force·time/length²")
+        self.spacing = _v.positive_scalar(spacing, "spacing", "length")
+        self.length = _v.positive_scalar(length, "length", "length")
+        self.wall = _v.wall_flag(wall)
+        self._buffer = np.empty((0, 0))
+
+    def mobility(self, positions: np.ndarray, tangents: np.ndarray) -> np.ndarray:
+        """RFT mobility of segments at ``positions`` with tangents ``tangents``.
+
+        Parameters
+        ----------
+        positions : array_like, shape (N, 3)
+            Segment centres (length); ``z >= radius`` with a wall.
+        tangents : array_like, shape (N, 3)
+            Segment tangents d1 (nonzero; normalised internally).
+
+        Returns
+        -------
+        numpy.ndarray, shape (6N, 6N)
+            The mobility, in an internal buffer overwritten by the next call.
+        """
+        pos, lowest = _v.point_array(positions, "positions")
+        tan, _ = _v.point_array(tangents, "tangents")
+        if tan.shape != pos.shape:
+            raise ValueError(
+                f"tangents must have the shape of positions {pos.shape}; got {tan.shape}"
+            )
+        if self.wall:
+            _v.check_above_wall(pos, lowest, self.radius)
+        out = self._out(pos.shape[0])
+        status = fill_rft(
+            pos, tan, self.radius, self.viscosity, self.spacing, self.length, self.wall, out
+        )
+        check_rft_status(*status, pos)
+        return out
+
+    def __repr__(self) -> str:
+        return (
+            f"RFT(radius={self.radius!r}, viscosity={self.viscosity!r}, "
+            f"spacing={self.spacing!r}, length={self.length!r}, wall={self.wall!r})"
+        )
+
+
+def make_hydrodynamics(
+    model: str,
+    *,
+    radius: float,
+    viscosity: float,
+    spacing: float,
+    length: float,
+    wall: bool,
+    tensors: str = "swan-brady",
+) -> Hydrodynamics:
+    """Build the hydrodynamics model named by a configuration.
+
+    Parameters
+    ----------
+    model : {"rpy", "rft"}
+        Rotne-Prager-Yamakawa spheres or resistive force theory.
+    radius : float
+        Segment radius a (length), > 0.
+    viscosity : float
+        Dynamic viscosity μ (force · time / length²), > 0.
+    spacing : float
+        Segment length ΔL (length), > 0 (used by RFT; checked for both).
+    length : float
+        Filament length L = N ΔL (length), > 0 (used by RFT; checked for both).
+    wall : bool
+        Whether a no-slip wall lies at ``z = 0``.
+    tensors : {"swan-brady", "authors"}, default "swan-brady"
+        Accepted (and checked) for every model; only changes RPY.
+
+    Returns
+    -------
+    Hydrodynamics
+        An :class:`RPY` or :class:`RFT` instance.
+    """
+    model = _v.model_choice(model)
+    _v.tensors_choice(tensors)
+    dl = _v.positive_scalar(spacing, "spacing", "length")
+    L = _v.positive_scalar(length, "length", "length")
+    if model == "rpy":
+        return RPY(radius, viscosity, wall=wall, tensors=tensors)
+    return RFT(radius, viscosity, dl, L, wall=wall)

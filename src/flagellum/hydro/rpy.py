@@ -1,0 +1,229 @@
+"""Rotne-Prager-Yamakawa mobility of equal spheres at the force-torque level.
+
+Free-space pair tensors (receiver i, source j, ``x = r_i - r_j``, ``r = |x|``, ``e = x / r``,
+``[v]×`` the cross-product matrix, ``[v]× w = v × w``):
+
+* ``r >= 2a`` (far-field RPY)::
+
+      M^tt = [(1 + 2a²/(3r²)) I + (1 - 2a²/r²) e e] / (8πμr)
+      M^rr = (3 e e - I) / (16πμr³)
+      M^rt = M^tr = -[e]× / (8πμr²)                (ω_i = F_j × e / (8πμr²))
+
+* ``r < 2a`` (overlapping spheres, Wajnryb et al. 2013)::
+
+      M^tt = [(1 - 9r/(32a)) I + (3r/(32a)) e e] / (6πμa)
+      M^rr = [(1 - 27r/(32a) + 5r³/(64a³)) I + (9r/(32a) - 3r³/(64a³)) e e] / (8πμa³)
+      M^rt = M^tr = -(r/a - 3r²/(8a²)) [e]× / (16πμa²)
+
+Self terms ``I/(6πμa)``, ``I/(8πμa³)``, zero coupling. ``M^tr_ij = (M^rt_ji)^T`` (Lorentz
+reciprocity), which for these antisymmetric blocks is ``M^rt_ij`` itself.
+
+The authors' variant (``tensors="authors"``) uses the far-field form at every distance and
+``M^tr_ij = (M^rt_ij)^T = +[e]× / (8πμr²)``, the opposite sign. Wall corrections live in
+:mod:`flagellum.hydro.wall`; see ``docs/hydrodynamics.md`` for every term.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from flagellum.hydro import _validation as _v
+from flagellum.hydro.wall import add_wall_terms
+
+__all__ = ["mobility_matrix"]
+
+
+@numba.njit(cache=True)
+def fill_free_space(
+    positions: np.ndarray, a: float, mu: float, authors: bool, out: np.ndarray
+) -> int:
+    """Overwrite ``out`` with the free-space RPY mobility (in place).
+
+    Parameters
+    ----------
+    positions : numpy.ndarray, shape (N, 3), float64
+        Sphere centres (length).
+    a : float
+        Sphere radius (length).
+    mu : float
+        Viscosity (force · time / length²).
+    authors : bool
+        ``True``: far-field form at every distance and the authors' sign of ``M^tr``;
+        ``False``: correct tensors with the overlap-corrected form for ``r < 2a``.
+    out : numpy.ndarray, shape (6N, 6N), float64
+        Filled with the particle-major mobility.
+
+    Returns
+    -------
+    int
+        ``i * N + j`` of the first pair ``i < j`` at zero distance for which the authors'
+        far-field form is singular, else -1 (the correct tensors are finite there).
+    """
+    n = positions.shape[0]
+    out[:, :] = 0.0
+    pi = math.pi
+    st = 1.0 / (6.0 * pi * mu * a)
+    sr = 1.0 / (8.0 * pi * mu * a**3)
+    singular = -1
+    for i in range(n):
+        for k in range(3):
+            out[6 * i + k, 6 * i + k] = st
+            out[6 * i + 3 + k, 6 * i + 3 + k] = sr
+    e = np.empty(3)
+    for i in range(n):
+        for j in range(i + 1, n):
+            r2 = 0.0
+            for k in range(3):
+                e[k] = positions[i, k] - positions[j, k]
+                r2 += e[k] * e[k]
+            r = math.sqrt(r2)
+            if r > 0.0:
+                for k in range(3):
+                    e[k] /= r
+            else:
+                for k in range(3):
+                    e[k] = 0.0
+                if authors and singular < 0:
+                    singular = i * n + j
+            if authors or r >= 2.0 * a:
+                if r == 0.0:
+                    continue
+                c_i = (1.0 + 2.0 * a * a / (3.0 * r2)) / (8.0 * pi * mu * r)
+                c_ee = (1.0 - 2.0 * a * a / r2) / (8.0 * pi * mu * r)
+                d_i = -1.0 / (16.0 * pi * mu * r * r2)
+                d_ee = 3.0 / (16.0 * pi * mu * r * r2)
+                g = -1.0 / (8.0 * pi * mu * r2)
+            else:
+                s = r / a
+                c_i = (1.0 - 9.0 * s / 32.0) * st
+                c_ee = (3.0 * s / 32.0) * st
+                d_i = (1.0 - 27.0 * s / 32.0 + 5.0 * s**3 / 64.0) * sr
+                d_ee = (9.0 * s / 32.0 - 3.0 * s**3 / 64.0) * sr
+                g = -(s - 3.0 * s * s / 8.0) / (16.0 * pi * mu * a * a)
+            # rotation from force: omega_i = g [e]x F_j ; the tr coupling is g [e]x (correct)
+            # or -g [e]x (authors).
+            gt = -g if authors else g
+            for p in range(3):
+                for q in range(3):
+                    ee = e[p] * e[q]  # product first: bitwise symmetric in (p, q)
+                    vt = c_ee * ee
+                    vr = d_ee * ee
+                    if p == q:
+                        vt += c_i
+                        vr += d_i
+                    out[6 * i + p, 6 * j + q] = vt
+                    out[6 * j + p, 6 * i + q] = vt
+                    out[6 * i + 3 + p, 6 * j + 3 + q] = vr
+                    out[6 * j + 3 + p, 6 * i + 3 + q] = vr
+            # [e]x entries: (0,1) = -e2, (0,2) = e1, (1,2) = -e0 and antisymmetric.
+            # For the reversed pair e -> -e, so the block changes sign.
+            x01 = -e[2]
+            x02 = e[1]
+            x12 = -e[0]
+            _put_cross(out, 6 * i + 3, 6 * j, g, x01, x02, x12)
+            _put_cross(out, 6 * j + 3, 6 * i, -g, x01, x02, x12)
+            _put_cross(out, 6 * i, 6 * j + 3, gt, x01, x02, x12)
+            _put_cross(out, 6 * j, 6 * i + 3, -gt, x01, x02, x12)
+    return singular
+
+
+@numba.njit(cache=True, inline="always")
+def _put_cross(
+    out: np.ndarray, row: int, col: int, s: float, x01: float, x02: float, x12: float
+) -> None:
+    """Write ``s`` times the antisymmetric matrix with upper entries x01, x02, x12."""
+    out[row, col] = 0.0
+    out[row + 1, col + 1] = 0.0
+    out[row + 2, col + 2] = 0.0
+    out[row, col + 1] = s * x01
+    out[row + 1, col] = -s * x01
+    out[row, col + 2] = s * x02
+    out[row + 2, col] = -s * x02
+    out[row + 1, col + 2] = s * x12
+    out[row + 2, col + 1] = -s * x12
+
+
+def fill_mobility(
+    positions: np.ndarray, a: float, mu: float, wall: bool, authors: bool, out: np.ndarray
+) -> None:
+    """Fill a preallocated buffer with the RPY mobility of validated inputs (no checks).
+
+    Parameters
+    ----------
+    positions : numpy.ndarray, shape (N, 3), float64, C-contiguous
+        Sphere centres (length), already validated (and above the wall if ``wall``).
+    a, mu : float
+        Radius (length) and viscosity (force · time / length²).
+    wall, authors : bool
+        Wall at ``z = 0``; the authors' variant.
+    out : numpy.ndarray, shape (6N, 6N), float64
+        Overwritten with the mobility.
+    """
+    singular = fill_free_space(positions, a, mu, authors, out)
+    if singular >= 0:
+        n = positions.shape[0]
+        i, j = divmod(singular, n)
+        raise ValueError(
+            f"positions: spheres {i} and {j} coincide; the authors' far-field tensors are "
+            "singular at zero distance (tensors='swan-brady' handles overlaps)"
+        )
+    if wall:
+        add_wall_terms(positions, a, mu, authors, out)
+
+
+def mobility_matrix(
+    positions: np.ndarray,
+    radius: float,
+    viscosity: float,
+    wall: bool = False,
+    tensors: str = "swan-brady",
+) -> np.ndarray:
+    """Grand mobility matrix of N equal spheres at the force-torque level.
+
+    Parameters
+    ----------
+    positions : array_like, shape (N, 3)
+        Sphere centres (length). Any configuration in free space (overlapping and coincident
+        spheres included for the correct tensors). With ``wall=True`` every centre must
+        satisfy ``z >= radius``.
+    radius : float
+        Sphere radius a (length), > 0.
+    viscosity : float
+        Dynamic viscosity μ (force · time / length²), > 0.
+    wall : bool, default False
+        Add the image terms of a no-slip plane wall at ``z = 0`` (Swan & Brady 2007).
+    tensors : {"swan-brady", "authors"}, default "swan-brady"
+        ``"swan-brady"``: correct RPY / Swan-Brady tensors, overlap-corrected for
+        ``r < 2a``; symmetric, positive definite for non-overlapping spheres.
+        ``"authors"``: the published computation (far-field form at every distance, their
+        coupling signs and factors); not symmetric.
+
+    Returns
+    -------
+    numpy.ndarray, shape (6N, 6N)
+        Particle-major mobility: rows ``(v_x, v_y, v_z, ω_x, ω_y, ω_z)`` of sphere 1, then
+        sphere 2, ...; columns the forces and torques in the same order. Units: velocity per
+        force 1/(μ·length), angular velocity per force or velocity per torque
+        1/(μ·length²), angular velocity per torque 1/(μ·length³).
+
+    Raises
+    ------
+    ValueError
+        For a bad shape, non-finite entries, non-positive radius or viscosity, an unknown
+        ``tensors``, a sphere below ``z = radius`` with ``wall=True``, or coincident spheres
+        with ``tensors="authors"``.
+    """
+    a = _v.positive_scalar(radius, "radius", "length")
+    mu = _v.positive_scalar(viscosity, "viscosity", "force·time/length²")
+    wall = _v.wall_flag(wall)
+    authors = _v.tensors_choice(tensors)
+    pos, lowest = _v.point_array(positions, "positions")
+    if wall:
+        _v.check_above_wall(pos, lowest, a)
+    n = pos.shape[0]
+    out = np.empty((6 * n, 6 * n))
+    fill_mobility(pos, a, mu, wall, authors, out)
+    return out
