@@ -4,6 +4,28 @@ An internally driven Kirchhoff rod (IDKR) swimming in a viscous fluid, after
 Veeraragavan's thesis *Elastohydrodynamic Origins of Flagellar Beat Transitions
 in Sperm*, with correct Rotne-Prager-Yamakawa / Swan-Brady hydrodynamics by
 default and the published computation available as ``tensors = "authors"``.
+
+The top-level names are imported lazily, so that e.g. ``flagellum.analysis``
+does not load the simulator.
 """
 
+from __future__ import annotations
+
 __version__ = "0.1.0"
+
+_LAZY = {
+    "SimulationConfig": "flagellum.config",
+    "load_config": "flagellum.config",
+    "run": "flagellum.simulation",
+    "simulate": "flagellum.simulation",
+}
+
+__all__ = [*_LAZY, "__version__"]
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'flagellum' has no attribute {name!r}")

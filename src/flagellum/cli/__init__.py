@@ -13,7 +13,7 @@ app = typer.Typer(
 )
 
 # Each command module registers its commands on ``app`` when imported.
-# (command modules are imported below)
+from flagellum.cli import simulate as _simulate  # noqa: E402,F401
 
 
 def main() -> None:

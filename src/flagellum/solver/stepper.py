@@ -205,11 +205,16 @@ class Stepper:
         jac = finite_difference_jacobian(r, anchor.unknowns)
         return np.linalg.inv(jac)
 
-    def restore_anchor(self, anchor: JacobianAnchor | None) -> None:
+    @property
+    def jacobian_stale(self) -> bool:
+        """Whether the next step will recompute the approximate Jacobian."""
+        return self._stale
+
+    def restore_anchor(self, anchor: JacobianAnchor | None, stale: bool) -> None:
         """Rebuild the approximate inverse Jacobian from a saved anchor (for resuming)."""
         self.anchor = anchor
         self._inverse = None if anchor is None else self._compute_inverse(anchor)
-        self._stale = anchor is None
+        self._stale = stale or anchor is None
 
     def _refresh(self, guess: np.ndarray, report: StepReport) -> None:
         r = self.residual

@@ -1,0 +1,407 @@
+"""The time loop: schedule, initial state, stopping events, saving and resuming.
+
+>>> from flagellum import SimulationConfig, simulate
+>>> cfg = SimulationConfig(filament={"segments": 20}, time={"steps": 5})
+>>> ds = simulate(cfg)          # an xarray.Dataset, or write a file with path=...
+>>> ds.position.shape
+(6, 20, 3)
+
+Time grid. Without ``[output] per_beat`` the run takes fixed steps of
+``time_step`` (an explicit ``dt``, the reference ``μΔL⁴/K_B``, or one period over
+``steps_per_beat``); step ``k`` ends at exactly ``k · time_step`` and every
+``every``-th state is saved. With ``per_beat = P`` the frames are at exactly
+``j T / P`` (``T`` the period of the fastest driving component) and each frame
+interval is split into the fewest equal steps no larger than ``time_step``.
+The state at ``t = 0`` is always the first frame.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import signal
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from flagellum.config import SimulationConfig
+from flagellum.driving import TravellingWave
+from flagellum.hydro import make_hydrodynamics
+from flagellum.io import Checkpoint, TrajectoryWriter, read_checkpoint
+from flagellum.rod.kirchhoff import RodParameters
+from flagellum.rotations import exp_map_many, quat_mul_many
+from flagellum.solver.stepper import RodState, StepFailure, Stepper
+
+STEP_FAILED = "failed"
+
+
+class ResumeError(ValueError):
+    """A run file cannot be resumed with the given configuration."""
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """Uniform step grid with exact frame times.
+
+    Attributes
+    ----------
+    step : float
+        Step size (time).
+    steps_per_frame : int
+        Steps between saved frames.
+    total_steps : int
+        Steps of the whole run.
+    frame_interval : float | None
+        Exact time between frames for ``per_beat`` output (else None: times are ``k · step``).
+    """
+
+    step: float
+    steps_per_frame: int
+    total_steps: int
+    frame_interval: float | None = None
+
+    @classmethod
+    def from_config(cls, cfg: SimulationConfig) -> Schedule:
+        """The schedule the configuration asks for."""
+        dt = cfg.time_step
+        per_beat = cfg.output.per_beat
+        if per_beat is None:
+            return cls(step=dt, steps_per_frame=int(cfg.output.every),
+                       total_steps=int(cfg.total_steps))
+        interval = cfg.beat_period / per_beat
+        sub = max(1, math.ceil(interval / dt * (1.0 - 1e-12)))
+        if cfg.time.steps is not None:
+            frames = int(math.floor(cfg.time.steps * dt / interval + 1e-9))
+        else:
+            frames = int(round(cfg.end_time / interval))
+        return cls(step=interval / sub, steps_per_frame=sub, total_steps=max(frames, 1) * sub,
+                   frame_interval=interval)
+
+    def time(self, k: int) -> float:
+        """Exact time at the end of step ``k`` (``k = 0`` is the start)."""
+        if self.frame_interval is None:
+            return k * self.step
+        j, r = divmod(k, self.steps_per_frame)
+        return j * self.frame_interval + r * (self.frame_interval / self.steps_per_frame)
+
+    def saves(self, k: int) -> bool:
+        """Whether the state after step ``k`` is saved."""
+        return k % self.steps_per_frame == 0
+
+    @property
+    def frames(self) -> int:
+        """Number of frames, the initial one included."""
+        return self.total_steps // self.steps_per_frame + 1
+
+
+@dataclass
+class RunResult:
+    """Outcome of :func:`run`.
+
+    Attributes
+    ----------
+    status : str
+        ``"completed"``, ``"stopped: <reason>"`` or ``"failed: <reason>"``.
+    frames : int
+        Frames in the output (the initial one included).
+    steps : int
+        Steps taken in total.
+    path : Path | None
+        Output file.
+    dataset : xarray.Dataset | None
+        The trajectory, when run without a file.
+    """
+
+    status: str
+    frames: int
+    steps: int
+    path: Path | None
+    dataset: xr.Dataset | None = None
+
+    @property
+    def completed(self) -> bool:
+        """Whether the run reached its end."""
+        return self.status == "completed"
+
+
+def build_rod(cfg: SimulationConfig) -> RodParameters:
+    """The rod of a configuration (steric strength ``100 K_B / L²`` as the reference)."""
+    f = cfg.filament
+    return RodParameters.reference(f.segments, f.radius, f.spacing, f.bending_stiffness,
+                                   f.twist_stiffness)
+
+
+def build_driving(cfg: SimulationConfig) -> TravellingWave:
+    """The travelling wave of a configuration."""
+    f = cfg.filament
+    return TravellingWave.from_dimensionless(
+        np.asarray(cfg.driving.S), np.asarray(cfg.driving.A), np.asarray(cfg.driving.k),
+        segments=f.segments, spacing=f.spacing, bending_stiffness=f.bending_stiffness,
+        viscosity=cfg.fluid.viscosity,
+    )
+
+
+def build_stepper(cfg: SimulationConfig) -> Stepper:
+    """The stepper (rod, hydrodynamics, driving, solver settings) of a configuration."""
+    f = cfg.filament
+    hydro = make_hydrodynamics(
+        cfg.fluid.model, radius=f.radius, viscosity=cfg.fluid.viscosity, spacing=f.spacing,
+        length=cfg.length, wall=cfg.wall, tensors=cfg.fluid.tensors,
+    )
+    local = hydro if cfg.fluid.model == "rft" else None
+    return Stepper(
+        build_rod(cfg), hydro, build_driving(cfg), viscosity=cfg.fluid.viscosity,
+        tolerance=cfg.solver.tolerance, max_iterations=int(cfg.solver.max_iterations),
+        jacobian=cfg.solver.jacobian, max_retries=cfg.solver.max_retries,
+        local_hydrodynamics=local,
+    )
+
+
+def initial_state(cfg: SimulationConfig) -> RodState:
+    """Straight rod along +x, first centre at ``(0, 0, wall_height or 0)``, seeded tilts.
+
+    Every segment's orientation is the identity rotated by ``exp(α d1) exp(β d2)``
+    with ``α, β`` independent and uniform in ``±perturbation`` (radians), drawn
+    from ``numpy.random.default_rng(seed)`` (α for all segments, then β); the
+    centres then follow from the robot arm. ``perturbation = 0`` gives the
+    exactly straight, planar start.
+    """
+    f = cfg.filament
+    n = f.segments
+    quats = np.zeros((n, 4))
+    quats[:, 0] = 1.0
+    p = cfg.initial.perturbation
+    if p > 0.0:
+        rng = np.random.default_rng(cfg.initial.seed)
+        alpha = rng.uniform(-p, p, size=n)
+        beta = rng.uniform(-p, p, size=n)
+        about_d1 = np.zeros((n, 3))
+        about_d1[:, 0] = alpha
+        about_d2 = np.zeros((n, 3))
+        about_d2[:, 1] = beta
+        quats = quat_mul_many(exp_map_many(about_d1), exp_map_many(about_d2))
+    tangents = _tangents(quats)
+    pos = np.zeros((n, 3))
+    pos[0, 2] = cfg.fluid.wall_height or 0.0
+    pos[1:] = pos[0] + np.cumsum(0.5 * f.spacing * (tangents[:-1] + tangents[1:]), axis=0)
+    return RodState.at_rest(pos, quats)
+
+
+def _tangents(quats: np.ndarray) -> np.ndarray:
+    q0, q1, q2, q3 = quats.T
+    return np.stack([2 * q0**2 - 1 + 2 * q1**2, 2 * q1 * q2 + 2 * q0 * q3,
+                     2 * q1 * q3 - 2 * q0 * q2], axis=1)
+
+
+def file_attributes(cfg: SimulationConfig) -> dict:
+    """Root attributes of a run file (``docs/trajectory-format.md``)."""
+    from flagellum import __version__
+
+    return {
+        "title": "flagellum simulation",
+        "flagellum_version": __version__,
+        "config_toml": cfg.to_toml(),
+        "length": float(cfg.length),
+        "spacing": float(cfg.filament.spacing),
+        "radius": float(cfg.filament.radius),
+        "segments": int(cfg.filament.segments),
+        "model": cfg.fluid.model,
+        "tensors": cfg.fluid.tensors,
+        "wall": int(cfg.wall),
+        "wall_height": float(cfg.fluid.wall_height) if cfg.wall else float("nan"),
+        "viscosity": float(cfg.fluid.viscosity),
+        "bending_stiffness": float(cfg.filament.bending_stiffness),
+        "drive_S": np.asarray(cfg.driving.S, dtype=float),
+        "drive_A": np.asarray(cfg.driving.A, dtype=float),
+        "drive_k": np.asarray(cfg.driving.k, dtype=float),
+        "drive_angular_frequency": np.asarray(cfg.angular_frequencies, dtype=float),
+        "drive_frequency": float(cfg.drive_frequency),
+        "drive_direction": int(cfg.drive_direction),
+    }
+
+
+def _same_physics(stored: SimulationConfig, given: SimulationConfig) -> list[str]:
+    """Keys that differ between two configs, ignoring the run length."""
+    a = stored.to_dict()
+    b = given.to_dict()
+    for d in (a, b):
+        for key in ("steps", "beat_cycles"):
+            d["time"].pop(key, None)
+    diffs = []
+    for section in sorted(set(a) | set(b)):
+        sa, sb = a.get(section, {}), b.get(section, {})
+        for key in sorted(set(sa) | set(sb)):
+            if sa.get(key) != sb.get(key):
+                diffs.append(f"[{section}] {key}")
+    return diffs
+
+
+class _Interrupt(Exception):
+    pass
+
+
+def run(
+    cfg: SimulationConfig,
+    path: str | os.PathLike[str] | None = None,
+    *,
+    resume: bool = False,
+    progress: Callable[[int, int, float], None] | None = None,
+    commit_interval: float = 2.0,
+) -> RunResult:
+    """Run a simulation, writing it to ``path`` as it goes.
+
+    Parameters
+    ----------
+    cfg : SimulationConfig
+        Settings.
+    path : path-like, optional
+        Output NetCDF file. Without it the trajectory is kept in memory and
+        returned as ``RunResult.dataset``.
+    resume : bool
+        Continue the run in ``path`` from its checkpoint instead of starting anew.
+        The configuration must match the stored one except for the run length.
+    progress : callable, optional
+        Called as ``progress(steps_done, total_steps, time)`` after every step.
+    commit_interval : float
+        Minimum wall-clock seconds between two rewrites of the file.
+
+    Returns
+    -------
+    RunResult
+    """
+    schedule = Schedule.from_config(cfg)
+    stepper = build_stepper(cfg)
+    attrs = file_attributes(cfg)
+    n = cfg.filament.segments
+    to_file = path is not None
+    target = Path(path) if to_file else Path(os.devnull)
+    writer = TrajectoryWriter(target, n, attrs, commit_interval=commit_interval)
+    if resume:
+        if not to_file:
+            raise ResumeError("resume needs the path of the run file to continue")
+        if not target.exists():
+            raise ResumeError(f"cannot resume: {target} does not exist")
+        try:
+            checkpoint, stored = read_checkpoint(target)
+        except (OSError, KeyError) as exc:
+            raise ResumeError(f"cannot resume: {target} is not a readable run file ({exc})") \
+                from exc
+        from flagellum.config import config_from_toml
+
+        diffs = _same_physics(config_from_toml(str(stored["config_toml"])), cfg)
+        if diffs:
+            raise ResumeError(
+                f"cannot resume {target}: the configuration differs from the one it was "
+                f"started with in {', '.join(diffs)}; only the run length may change"
+            )
+        writer.load_existing(target)
+        state = checkpoint.state
+        stepper.restore_anchor(checkpoint.anchor, checkpoint.stale)
+        if checkpoint.frames != writer.frames:
+            raise ResumeError(f"cannot resume {target}: its checkpoint does not match its frames")
+    else:
+        state = initial_state(cfg)
+        writer.add(state, 0, 0)
+    retries_since_frame = 0
+    status = "running"
+
+    def _checkpoint() -> Checkpoint:
+        return Checkpoint(state=state, anchor=stepper.anchor, stale=stepper.jacobian_stale,
+                          frames=writer.frames)
+
+    def _on_signal(signum, frame):  # noqa: ARG001
+        raise _Interrupt(signal.Signals(signum).name)
+
+    previous_handlers = {}
+    if to_file:
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            try:
+                previous_handlers[sig] = signal.signal(sig, _on_signal)
+            except ValueError:  # not in the main thread
+                pass
+    two_a = 2.0 * cfg.filament.radius
+    try:
+        if to_file:
+            writer.commit(_checkpoint(), status)
+        while state.step < schedule.total_steps:
+            k = state.step + 1
+            try:
+                state, report = stepper.advance(state, schedule.time(k))
+            except StepFailure as exc:
+                status = f"failed: {exc}"
+                break
+            retries_since_frame += report.retries
+            if schedule.saves(state.step):
+                writer.add(state, report.iterations, retries_since_frame)
+                retries_since_frame = 0
+                if to_file and writer.due():
+                    writer.commit(_checkpoint(), status)
+            if progress is not None:
+                progress(state.step, schedule.total_steps, state.time)
+            if cfg.wall:
+                low = int(np.argmin(state.positions[:, 2]))
+                z = float(state.positions[low, 2])
+                if z < two_a:
+                    status = (
+                        f"stopped: segment {low} reached height {z:.4g} above the wall at "
+                        f"t = {state.time:.6g}, below 2a = {two_a:.4g}, the limit of validity "
+                        "of the wall hydrodynamics"
+                    )
+                    break
+        else:
+            status = "completed"
+    except _Interrupt as exc:
+        status = f"interrupted by {exc}"
+        if to_file:
+            writer.commit(_checkpoint(), status)
+        raise KeyboardInterrupt(status) from None
+    finally:
+        for sig, handler in previous_handlers.items():
+            signal.signal(sig, handler)
+    if to_file:
+        writer.commit(_checkpoint(), status)
+        return RunResult(status, writer.frames, state.step, target)
+    return RunResult(status, writer.frames, state.step, None, _dataset(writer, attrs, status))
+
+
+def _dataset(writer: TrajectoryWriter, attrs: dict, status: str) -> xr.Dataset:
+    ds = xr.Dataset(
+        {
+            "position": (("time", "segment", "xyz"), np.asarray(writer._position)),
+            "quaternion": (("time", "segment", "wxyz"), np.asarray(writer._quaternion)),
+            "iterations": (("time",), np.asarray(writer._iterations)),
+            "retries": (("time",), np.asarray(writer._retries)),
+            "step": (("time",), np.asarray(writer._step)),
+        },
+        coords={"time": np.asarray(writer._time)},
+        attrs={**attrs, "status": status},
+    )
+    return ds
+
+
+def simulate(cfg: SimulationConfig, path: str | os.PathLike[str] | None = None,
+             **kwargs) -> xr.Dataset:
+    """Run a simulation and return its trajectory as an :class:`xarray.Dataset`.
+
+    Parameters
+    ----------
+    cfg : SimulationConfig
+        Settings.
+    path : path-like, optional
+        Also write the NetCDF file there (as ``flagellum simulate`` does).
+    **kwargs
+        Passed to :func:`run` (``resume``, ``progress``).
+
+    Returns
+    -------
+    xarray.Dataset
+        ``position`` (time, segment, xyz), ``quaternion`` (time, segment, wxyz),
+        ``iterations``, ``retries``, ``step``; attributes as in the file, with ``status``.
+    """
+    result = run(cfg, path, **kwargs)
+    if result.dataset is not None:
+        return result.dataset
+    return xr.load_dataset(result.path, engine="h5netcdf")

@@ -1,0 +1,153 @@
+"""Known answers and invariants of the simulator."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flagellum import SimulationConfig, simulate
+from flagellum.rod import joint_strains
+from flagellum.simulation import Schedule, build_stepper, initial_state
+
+
+def small(**sections) -> SimulationConfig:
+    base = {"filament": {"segments": 20, "radius": 0.025, "spacing": 0.05}}
+    for key, value in sections.items():
+        base[key] = {**base.get(key, {}), **value}
+    return SimulationConfig(**base)
+
+
+@pytest.mark.parametrize("model", ["rft", "rpy"])
+def test_constant_moment_relaxes_to_circular_arc(model):
+    """Thesis's first check: M^a = A K_B/L d3 gives Ω3 = -A/L at every joint."""
+    A = 2.0
+    cfg = small(
+        fluid={"model": model},
+        driving={"S": [0, 0, 0], "A": [0, 0, A], "k": [0, 0, 0]},
+        time={"dt": 0.02, "steps": 150},
+        initial={"perturbation": 0.0},
+        solver={"tolerance": 1e-9},
+        output={"every": 150},
+    )
+    ds = simulate(cfg)
+    strains = joint_strains(ds.quaternion.values[-1], cfg.filament.spacing)
+    np.testing.assert_allclose(strains[:, 2], -A / cfg.length, rtol=0.01)
+    assert np.abs(strains[:, :2]).max() < 1e-6
+    # the centreline is an arc of radius L/A: equal distance of all centres to one point
+    pos = ds.position.values[-1][:, :2]
+    chord = pos[[0, len(pos) // 2, -1]]
+    # circumcentre of three points
+    (ax, ay), (bx, by), (cx, cy) = chord
+    d = 2 * (ax * (by - cy) + bx * (cy - ay) + cx * (ay - by))
+    ux = ((ax**2 + ay**2) * (by - cy) + (bx**2 + by**2) * (cy - ay) + (cx**2 + cy**2) * (ay - by))
+    uy = ((ax**2 + ay**2) * (cx - bx) + (bx**2 + by**2) * (ax - cx) + (cx**2 + cy**2) * (bx - ax))
+    centre = np.array([ux / d, uy / d])
+    radii = np.linalg.norm(pos - centre, axis=1)
+    np.testing.assert_allclose(radii, cfg.length / A, rtol=0.02)
+
+
+def test_straight_rod_without_driving_stays_put():
+    cfg = small(driving={"A": [0, 0, 0], "S": [0, 0, 0], "k": [0, 0, 0]},
+                time={"dt": 1e-3, "steps": 10}, initial={"perturbation": 0.0})
+    ds = simulate(cfg)
+    np.testing.assert_allclose(ds.position.values, ds.position.values[:1].repeat(11, 0),
+                               atol=1e-12)
+    np.testing.assert_allclose(ds.quaternion.values[:, :, 0], 1.0, atol=1e-12)
+
+
+@pytest.mark.parametrize("wall", [None, 0.3])
+def test_free_swimmer_is_force_and_torque_free(wall):
+    """Σ F = 0 and Σ (T + r × F) = 0 on the converged state, to solver tolerance."""
+    fluid = {"wall_height": wall} if wall else {}
+    cfg = small(fluid=fluid, time={"dt": 2e-4, "steps": 3}, solver={"tolerance": 1e-10})
+    stepper = build_stepper(cfg)
+    state = initial_state(cfg)
+    for k in range(1, 4):
+        state, _ = stepper.advance(state, k * 2e-4)
+    r = stepper.residual
+    n = cfg.filament.segments
+    x = np.concatenate([state.positions[0], state.increments.ravel(),
+                        state.constraint_forces.ravel()])
+    r.configure(x)
+    ft = r.force_torque
+    scale = np.abs(ft).max()
+    assert np.abs(ft[:, :3].sum(0)).max() < 1e-9 * scale
+    total_torque = ft[:, 3:].sum(0) + np.cross(r.positions, ft[:, :3]).sum(0)
+    assert np.abs(total_torque).max() < 1e-9 * scale * cfg.length
+    assert r.positions.shape == (n, 3)
+
+
+def test_solution_does_not_depend_on_jacobian_approximation():
+    cfgs = [small(time={"dt": 5e-5, "steps": 6}, solver={"tolerance": 1e-11, "jacobian": j,
+                                                            "max_iterations": 400})
+            for j in ("full", "local")]
+    a, b = (simulate(c) for c in cfgs)
+    assert np.abs(a.position.values - b.position.values).max() < 1e-9
+    assert np.abs(a.quaternion.values - b.quaternion.values).max() < 1e-8
+    # and they did take different routes
+    assert not np.array_equal(a.iterations.values, b.iterations.values)
+
+
+def test_perturbation_breaks_planarity_reproducibly():
+    flat = simulate(small(time={"dt": 1e-4, "steps": 5}, initial={"perturbation": 0.0}))
+    assert np.all(flat.position.values[..., 2] == 0.0)
+    assert np.all(flat.quaternion.values[..., 1:3] == 0.0)
+    p = 1e-6
+    tilted = simulate(small(time={"dt": 1e-4, "steps": 5}, initial={"perturbation": p}))
+    again = simulate(small(time={"dt": 1e-4, "steps": 5}, initial={"perturbation": p}))
+    other = simulate(small(time={"dt": 1e-4, "steps": 5},
+                           initial={"perturbation": p, "seed": 1}))
+    z = np.abs(tilted.position.values[..., 2]).max()
+    assert 0 < z < 20 * 0.05 * p * 2
+    np.testing.assert_array_equal(tilted.position.values, again.position.values)
+    assert not np.array_equal(tilted.position.values, other.position.values)
+    # the initial tilts are within ±p about d1 and d2
+    q0 = tilted.quaternion.values[0]
+    assert np.abs(2 * q0[:, 1:3]).max() <= p * (1 + 1e-9)
+    assert np.abs(q0[:, 3]).max() < p * p
+
+
+@pytest.mark.parametrize("direction, flat_axis", [(1, 1), (2, 2)])
+def test_driving_along_d2_and_d3_bends_in_the_matching_plane(direction, flat_axis):
+    """Bending moments along d3 bend the rod in the x-y plane; along d2 in x-z."""
+    S, A, k = [0.0] * 3, [0.0] * 3, [0.0] * 3
+    S[direction], A[direction], k[direction] = 4.0, 8.0, 2 * np.pi
+    cfg = small(driving={"S": S, "A": A, "k": k}, initial={"perturbation": 0.0},
+                time={"steps_per_beat": 40, "beat_cycles": 0.5}, output={"every": 20})
+    ds = simulate(cfg)
+    pos = ds.position.values[-1]
+    assert np.abs(pos[:, flat_axis]).max() < 1e-12
+    other = 3 - flat_axis  # the bending direction (y for d3, z for d2)
+    assert np.ptp(pos[:, other]) > 0.01 * cfg.length
+
+
+def test_driving_along_d1_twists():
+    cfg = small(driving={"S": [4.0, 0, 0], "A": [8.0, 0, 0], "k": [2 * np.pi, 0, 0]},
+                initial={"perturbation": 0.0},
+                time={"steps_per_beat": 40, "beat_cycles": 0.25}, output={"every": 10})
+    ds = simulate(cfg)
+    strains = joint_strains(ds.quaternion.values[-1], cfg.filament.spacing)
+    assert np.abs(strains[:, 0]).max() > 0.1          # twist
+    assert np.abs(strains[:, 1:]).max() < 1e-9        # no bending
+    np.testing.assert_allclose(ds.position.values[-1][:, 1:], 0.0, atol=1e-12)
+
+
+def test_schedule_fixed_steps_and_per_beat():
+    cfg = small(time={"dt": 1e-4, "steps": 10}, output={"every": 3})
+    s = Schedule.from_config(cfg)
+    assert [k for k in range(1, 11) if s.saves(k)] == [3, 6, 9]
+    assert s.time(7) == 7 * 1e-4
+    cfg = small(time={"dt": 1e-4, "beat_cycles": 2}, output={"per_beat": 4})
+    s = Schedule.from_config(cfg)
+    period = cfg.beat_period
+    assert s.step <= 1e-4
+    frames = [s.time(k) for k in range(0, s.total_steps + 1) if s.saves(k)]
+    np.testing.assert_allclose(frames, np.arange(9) * period / 4, rtol=1e-15, atol=0)
+    assert s.time(s.total_steps) == pytest.approx(2 * period, rel=1e-15)
+
+
+def test_per_beat_output_times_exact():
+    cfg = small(time={"steps_per_beat": 30, "beat_cycles": 1}, output={"per_beat": 5})
+    ds = simulate(cfg)
+    np.testing.assert_allclose(ds.time.values, np.arange(6) * cfg.beat_period / 5, rtol=1e-14)
+    assert (ds.iterations.values[1:] > 0).all()
