@@ -249,7 +249,7 @@ def run(
     *,
     resume: bool = False,
     progress: Callable[[int, int, float], None] | None = None,
-    commit_interval: float = 2.0,
+    commit_interval: float | None = None,
 ) -> RunResult:
     """Run a simulation, writing it to ``path`` as it goes.
 
@@ -265,13 +265,16 @@ def run(
         The configuration must match the stored one except for the run length.
     progress : callable, optional
         Called as ``progress(steps_done, total_steps, time)`` after every step.
-    commit_interval : float
-        Minimum wall-clock seconds between two rewrites of the file.
+    commit_interval : float, optional
+        Minimum wall-clock seconds between two rewrites of the file; by default the
+        environment variable ``FLAGELLUM_COMMIT_INTERVAL``, else 2 s.
 
     Returns
     -------
     RunResult
     """
+    if commit_interval is None:
+        commit_interval = float(os.environ.get("FLAGELLUM_COMMIT_INTERVAL", "2.0"))
     schedule = Schedule.from_config(cfg)
     stepper = build_stepper(cfg)
     attrs = file_attributes(cfg)

@@ -12,6 +12,12 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
+
+@app.callback()
+def _root() -> None:
+    """Elastohydrodynamics of beating flagella: simulate, analyse, track."""
+
+
 # Each command module registers its commands on ``app`` when imported.
 from flagellum.cli import simulate as _simulate  # noqa: E402,F401
 

@@ -76,6 +76,7 @@ def bad_broyden(
         return BroydenResult(x, f, 0, False, "non-finite residual at the initial guess")
     if np.max(np.abs(f)) < tolerance:
         return BroydenResult(x, f, 0, True, "converged")
+    limit = 1e8 * max(float(np.max(np.abs(f))), 1.0)
     h = np.array(inverse_jacobian, dtype=float, order="C")
     dx = np.empty_like(x)
     hdf = np.empty_like(x)
@@ -86,6 +87,8 @@ def bad_broyden(
         f_new = np.array(residual(x))
         if not np.all(np.isfinite(f_new)):
             return BroydenResult(x, f_new, it, False, "non-finite residual")
+        if np.max(np.abs(f_new)) > limit:
+            return BroydenResult(x, f_new, it, False, "diverged")
         if np.max(np.abs(f_new)) < tolerance:
             return BroydenResult(x, f_new, it, True, "converged")
         df = f_new - f

@@ -1,0 +1,218 @@
+"""Run files: contents, crash safety, resuming, and the ``flagellum simulate`` command."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import h5py
+import netCDF4
+import numpy as np
+import pytest
+import xarray as xr
+
+from flagellum import SimulationConfig, run
+from flagellum.config import config_from_dict, load_config
+
+CONFIG = """
+[filament]
+segments = 20
+radius = 0.025
+spacing = 0.05
+[driving]
+S = [0.0, 0.0, 6.0]
+A = [0.0, 0.0, 10.0]
+k = [0.0, 0.0, 6.283185307179586]
+[time]
+steps_per_beat = 60
+steps = {steps}
+[output]
+every = 2
+"""
+
+
+def write_config(tmp_path: Path, steps: int) -> Path:
+    p = tmp_path / f"run{steps}.toml"
+    p.write_text(CONFIG.format(steps=steps))
+    return p
+
+
+def test_file_contents(tmp_path):
+    cfg = load_config(write_config(tmp_path, 10))
+    out = tmp_path / "run.nc"
+    result = run(cfg, out)
+    assert result.completed
+    ds = xr.open_dataset(out, engine="h5netcdf")
+    assert ds.position.dims == ("time", "segment", "xyz")
+    assert ds.quaternion.dims == ("time", "segment", "wxyz")
+    assert ds.time.size == 6
+    np.testing.assert_allclose(ds.time.values, np.arange(0, 11, 2) * cfg.time_step, rtol=1e-14)
+    assert (ds.iterations.values[1:] > 0).all()
+    np.testing.assert_allclose(np.linalg.norm(ds.quaternion.values, axis=-1), 1.0, atol=1e-12)
+    assert ds.attrs["status"] == "completed"
+    assert load_config(write_config(tmp_path, 10)) == \
+        __import__("flagellum.config").config.config_from_toml(ds.attrs["config_toml"])
+    assert ds.attrs["drive_frequency"] == pytest.approx(6.0**4)
+    # readable by netCDF-C and plain h5py too
+    with netCDF4.Dataset(out) as nc:
+        assert nc["position"].shape == (6, 20, 3)
+    with h5py.File(out) as f:
+        assert f["quaternion"].shape == (6, 20, 4)
+
+
+def test_resume_continues_to_the_same_numbers(tmp_path):
+    """A run stopped after 12 steps and resumed to 30 equals an uninterrupted 30-step run."""
+    full = load_config(write_config(tmp_path, 30))
+    whole = run(full, tmp_path / "whole.nc")
+    part = tmp_path / "part.nc"
+    run(load_config(write_config(tmp_path, 12)), part)
+    resumed = run(full, part, resume=True)
+    assert whole.completed and resumed.completed
+    a = xr.load_dataset(tmp_path / "whole.nc", engine="h5netcdf")
+    b = xr.load_dataset(part, engine="h5netcdf")
+    assert a.time.size == b.time.size == 16
+    np.testing.assert_array_equal(a.time.values, b.time.values)
+    assert np.abs(a.position.values - b.position.values).max() < 1e-9
+    assert np.abs(a.quaternion.values - b.quaternion.values).max() < 1e-9
+
+
+def test_resume_refuses_other_physics(tmp_path):
+    from flagellum.simulation import ResumeError
+
+    cfg = load_config(write_config(tmp_path, 4))
+    run(cfg, tmp_path / "a.nc")
+    d = cfg.to_dict()
+    d["driving"]["A"] = [0.0, 0.0, 11.0]
+    with pytest.raises(ResumeError, match=r"\[driving\] A"):
+        run(config_from_dict(d), tmp_path / "a.nc", resume=True)
+
+
+def _cli(*args, **kwargs):
+    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    return subprocess.run([sys.executable, "-m", "flagellum.cli", *args], capture_output=True,
+                          text=True, env=env, **kwargs)
+
+
+def test_sigkill_leaves_readable_file_and_resume_matches(tmp_path):
+    """Kill -9 mid-run: the file opens, holds a prefix of the frames, and --resume finishes
+    to the same numbers as an uninterrupted run."""
+    steps = 400
+    cfg_path = write_config(tmp_path, steps)
+    ref = run(load_config(cfg_path), tmp_path / "ref.nc")
+    assert ref.completed
+    out = tmp_path / "killed.nc"
+    env = {**os.environ, "FLAGELLUM_COMMIT_INTERVAL": "0"}
+    proc = subprocess.Popen([sys.executable, "-m", "flagellum.cli", "simulate", str(cfg_path),
+                             "-o", str(out)], env=env, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        if out.exists():
+            try:
+                with h5py.File(out, "r") as f:
+                    if f["time"].shape[0] > 20:
+                        break
+            except (OSError, KeyError):
+                pass
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    killed = xr.load_dataset(out, engine="h5netcdf")
+    reference = xr.load_dataset(tmp_path / "ref.nc", engine="h5netcdf")
+    n = killed.time.size
+    assert 20 < n < reference.time.size, "the kill should land mid-run"
+    np.testing.assert_array_equal(killed.time.values, reference.time.values[:n])
+    assert np.abs(killed.position.values - reference.position.values[:n]).max() < 1e-9
+    # a fresh start refuses to overwrite it; --resume finishes it
+    refused = _cli("simulate", str(cfg_path), "-o", str(out))
+    assert refused.returncode != 0 and "--resume" in refused.stderr
+    done = _cli("simulate", str(cfg_path), "-o", str(out), "--resume")
+    assert done.returncode == 0, done.stderr
+    resumed = xr.load_dataset(out, engine="h5netcdf")
+    assert resumed.time.size == reference.time.size
+    assert np.abs(resumed.position.values - reference.position.values).max() < 1e-9
+    assert np.abs(resumed.quaternion.values - reference.quaternion.values).max() < 1e-9
+
+
+BAD = [
+    ("[filament]\nradius = -1.0\n", "radius"),
+    ("[filament]\nradius = 0.05\n", "radius"),
+    ("[filament]\nsegments = 2\n", "segments"),
+    ("[fluid]\nviscosty = 1.0\n", "viscosty"),
+    ("[flud]\n", "flud"),
+    ("[fluid]\nwall_height = 0.01\n", "wall_height"),
+    ("[driving]\nS = [1.0, 2.0]\n", "S"),
+    ("[time]\ndt = nan\n", "dt"),
+    ("[time]\nsteps = 0\n", "steps"),
+    ("[filament]\nsegments = \"many\"\n", "segments"),
+    ("[filament\nsegments = 3\n", "line"),
+]
+
+
+@pytest.mark.parametrize("text, key", BAD)
+def test_cli_bad_config_is_one_clear_paragraph(tmp_path, text, key):
+    cfg = tmp_path / "bad.toml"
+    cfg.write_text(text)
+    out = tmp_path / "bad.nc"
+    r = _cli("simulate", str(cfg), "-o", str(out))
+    assert r.returncode == 2
+    assert key in r.stderr
+    assert "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    assert not out.exists()
+
+
+def test_cli_missing_config(tmp_path):
+    r = _cli("simulate", str(tmp_path / "nope.toml"), "-o", str(tmp_path / "x.nc"))
+    assert r.returncode == 2 and "nope.toml" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_step_failure_stops_cleanly_and_keeps_frames(tmp_path):
+    """An impossible iteration budget: retries are attempted, then the run stops with a
+    clear status and the frames saved before are kept."""
+    cfg = SimulationConfig(
+        filament={"segments": 20, "radius": 0.025, "spacing": 0.05},
+        time={"dt": 1e-4, "steps": 5},
+        solver={"max_iterations": 1, "max_retries": 1, "tolerance": 1e-13},
+    )
+    out = tmp_path / "fail.nc"
+    result = run(cfg, out)
+    assert result.status.startswith("failed")
+    assert "halving" in result.status
+    ds = xr.load_dataset(out, engine="h5netcdf")
+    assert ds.attrs["status"].startswith("failed")
+    assert ds.time.size >= 1
+
+
+def test_retry_records_and_stays_on_grid(tmp_path):
+    """A step that cannot converge in the budget is halved; the frame times stay on the grid
+    and the retries are recorded."""
+    cfg = SimulationConfig(
+        filament={"segments": 20, "radius": 0.025, "spacing": 0.05},
+        driving={"S": [0, 0, 6.0], "A": [0, 0, 10.0]},
+        time={"dt": 1e-3, "steps": 4},
+        solver={"max_iterations": 40, "max_retries": 4},
+    )
+    result = run(cfg, tmp_path / "retry.nc")
+    ds = xr.load_dataset(tmp_path / "retry.nc", engine="h5netcdf")
+    assert result.completed, result.status
+    np.testing.assert_allclose(ds.time.values, np.arange(5) * 1e-3, rtol=1e-15)
+    assert ds.retries.values.sum() > 0
+
+
+def test_wall_contact_stops_with_reason(tmp_path):
+    cfg = SimulationConfig(
+        filament={"segments": 20, "radius": 0.025, "spacing": 0.05},
+        fluid={"wall_height": 0.05},
+        time={"dt": 1e-4, "steps": 50},
+        initial={"perturbation": 1e-2},
+    )
+    result = run(cfg, tmp_path / "wall.nc")
+    ds = xr.load_dataset(tmp_path / "wall.nc", engine="h5netcdf")
+    assert result.status.startswith("stopped"), result.status
+    assert "2a" in ds.attrs["status"]
+    assert ds.time.size >= 1
+    assert np.isfinite(ds.position.values).all()
