@@ -1,0 +1,153 @@
+"""Analytic beating centrelines with known curvature: ground truth for the tracker.
+
+A travelling curvature wave ``κ(s, t) = κ₀ sin(k s − 2π f t)`` on a filament of
+length ``L``, integrated to a planar centreline whose mean direction is the x axis,
+optionally translated (swimming) and rolled about its mean axis at ``f_roll`` so that
+the beat plane turns out of the focal plane (the rolling-planar beat of thesis ch. 4
+and 6). The head frame (d1 normal to the flat face of the head, d3 along the
+flagellum at the head) turns with the beat plane.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["SyntheticBeat", "travelling_wave"]
+
+
+@dataclass
+class SyntheticBeat:
+    """A known beating centreline.
+
+    Attributes
+    ----------
+    time : ndarray, shape (T,)
+        Seconds.
+    arclength : ndarray, shape (N,)
+        Arclength of each point from the head end, µm.
+    position : ndarray, shape (T, N, 3)
+        Centreline in µm; point 0 is where the flagellum meets the head.
+    head_frame : ndarray, shape (T, 3, 3)
+        Columns d1 (normal to the flat face of the head), d2, d3 (along the flagellum
+        at the head, pointing towards the tail).
+    curvature : ndarray, shape (T, N)
+        Signed curvature in the beat plane, 1/µm; equal to the in-image 2D curvature
+        when the beat plane is the focal plane (``roll_frequency == 0``).
+    beat_frequency, roll_frequency : float
+        Hz.
+    """
+
+    time: np.ndarray
+    arclength: np.ndarray
+    position: np.ndarray
+    head_frame: np.ndarray
+    curvature: np.ndarray
+    beat_frequency: float
+    roll_frequency: float
+
+
+def travelling_wave(
+    time: np.ndarray,
+    *,
+    length_um: float = 50.0,
+    n_points: int = 201,
+    curvature_amplitude: float = 0.1,
+    wavelength_um: float | None = None,
+    mean_curvature: float = 0.0,
+    beat_frequency: float = 20.0,
+    roll_frequency: float = 0.0,
+    roll_phase: float = 0.0,
+    velocity_um_s: tuple[float, float] = (0.0, 0.0),
+    head_position_um: tuple[float, float] = (0.0, 0.0),
+    heading: float = 0.0,
+) -> SyntheticBeat:
+    """A planar (or rolling-planar) travelling curvature wave.
+
+    Parameters
+    ----------
+    time : array_like, shape (T,)
+        Frame times in seconds.
+    length_um : float
+        Flagellum length L, µm.
+    n_points : int
+        Points along the centreline.
+    curvature_amplitude : float
+        κ₀ in 1/µm.
+    wavelength_um : float, optional
+        Wavelength 2π/k in µm (default: L, one wave on the flagellum as in bull sperm).
+    mean_curvature : float
+        Constant curvature added to the wave (asymmetric beats), 1/µm.
+    beat_frequency : float
+        f in Hz.
+    roll_frequency : float
+        Revolutions per second of the beat plane about the mean axis; 0 for planar.
+    roll_phase : float
+        Roll angle at t = 0, radians (0: beat plane = focal plane).
+    velocity_um_s : (float, float)
+        Drift of the head in the focal plane, µm/s.
+    head_position_um : (float, float)
+        Position of point 0 at t = 0, µm.
+    heading : float
+        Direction of the mean axis in the focal plane, radians from x.
+
+    Returns
+    -------
+    SyntheticBeat
+    """
+    t = np.asarray(time, dtype=float)
+    s = np.linspace(0.0, length_um, n_points)
+    k = 2 * np.pi / (wavelength_um or length_um)
+    omega = 2 * np.pi * beat_frequency
+    kappa = mean_curvature + curvature_amplitude * np.sin(k * s[None, :] - omega * t[:, None])
+    ds = np.diff(s)
+    theta = np.concatenate(
+        [np.zeros((t.size, 1)), np.cumsum(0.5 * (kappa[:, 1:] + kappa[:, :-1]) * ds, axis=1)],
+        axis=1,
+    )
+    # Mean direction of the filament along the x axis (trapezoidal mean over s).
+    weights = np.gradient(s)
+    theta -= (theta * weights).sum(axis=1, keepdims=True) / weights.sum()
+    theta += heading
+    # Integrate the tangent with the trapezoidal rule (second order).
+    tx, ty = np.cos(theta), np.sin(theta)
+    x = np.concatenate(
+        [np.zeros((t.size, 1)), np.cumsum(0.5 * (tx[:, 1:] + tx[:, :-1]) * ds, 1)], 1
+    )
+    y = np.concatenate(
+        [np.zeros((t.size, 1)), np.cumsum(0.5 * (ty[:, 1:] + ty[:, :-1]) * ds, 1)], 1
+    )
+    # In-plane coordinates: along the mean axis (a) and across it (b).
+    ca, sa = np.cos(heading), np.sin(heading)
+    along = x * ca + y * sa
+    across = -x * sa + y * ca
+    phi = roll_phase + 2 * np.pi * roll_frequency * t  # roll angle about the mean axis
+    c, sn = np.cos(phi)[:, None], np.sin(phi)[:, None]
+    position = np.empty((t.size, n_points, 3))
+    position[..., 0] = along * ca - across * c * sa
+    position[..., 1] = along * sa + across * c * ca
+    position[..., 2] = across * sn
+    vx, vy = velocity_um_s
+    position[..., 0] += head_position_um[0] + vx * t[:, None]
+    position[..., 1] += head_position_um[1] + vy * t[:, None]
+    # Head frame: d3 along the flagellum at s = 0, d1 normal to the beat plane.
+    t_along = tx[:, 0] * ca + ty[:, 0] * sa
+    t_across = -tx[:, 0] * sa + ty[:, 0] * ca
+    d3 = np.stack(
+        [t_along * ca - t_across * c[:, 0] * sa, t_along * sa + t_across * c[:, 0] * ca,
+         t_across * sn[:, 0]], axis=-1
+    )  # fmt: skip
+    normal_plane = np.stack([sa * sn[:, 0], -ca * sn[:, 0], c[:, 0]], axis=-1)
+    d1 = normal_plane
+    d2 = np.cross(d3, d1)
+    head_frame = np.stack([d1, d2, d3], axis=-1)
+    return SyntheticBeat(
+        time=t,
+        arclength=s,
+        position=position,
+        head_frame=head_frame,
+        curvature=kappa,
+        beat_frequency=float(beat_frequency),
+        roll_frequency=float(roll_frequency),
+    )
