@@ -1,0 +1,43 @@
+"""Beat analysis of flagellar trajectories (simulated or from a microscope).
+
+Plain functions on arrays; the analysis reads trajectory files and never imports
+the simulator. Entry points:
+
+* :func:`analyze` -- the JSON-able report of ``flagellum analyze``;
+* :func:`compute` -- the same plus every array a figure needs (:class:`Analysis`);
+* :func:`read_trajectory` / :func:`from_array` -- input from any NetCDF/HDF5 file
+  with ``time`` and ``position`` in its root group, or from an array;
+* submodules :mod:`~flagellum.analysis.geometry`, :mod:`~flagellum.analysis.pod`,
+  :mod:`~flagellum.analysis.spectra`, :mod:`~flagellum.analysis.swimming`,
+  :mod:`~flagellum.analysis.classify`, :mod:`~flagellum.analysis.synthetic`.
+
+See ``docs/analysis.md``.
+"""
+
+from flagellum.analysis.classify import LABELS, Classification, Criteria, classify
+from flagellum.analysis.io import (
+    Trajectory,
+    TrajectoryError,
+    from_array,
+    read_trajectory,
+    write_trajectory,
+)
+from flagellum.analysis.pod import POD, pod
+from flagellum.analysis.report import Analysis, analyze, compute
+
+__all__ = [
+    "LABELS",
+    "POD",
+    "Analysis",
+    "Classification",
+    "Criteria",
+    "Trajectory",
+    "TrajectoryError",
+    "analyze",
+    "classify",
+    "compute",
+    "from_array",
+    "pod",
+    "read_trajectory",
+    "write_trajectory",
+]

@@ -1,0 +1,289 @@
+"""Classification of a beat into the thesis's types from quantitative criteria.
+
+Labels: ``planar``, ``rolling-planar``, ``helical``, ``complex``,
+``quasi-planar`` and ``undetermined``. The criteria, their thresholds and why they
+are set where they are are documented in ``docs/analysis.md``; in short:
+
+1. *A beat*: the Frenet curvature (or material Omega3) changes in time (a rigid
+   body has no beat).
+2. *Enough data*: at least ``min_cycles`` beats after the discarded transient.
+3. *Stationary*: beat amplitude and out-of-plane extent the same in both halves
+   of the record (otherwise the beat is still settling: "not yet periodic").
+4. *Recurrent*: the shape recurs within ``max_period_cycles`` beats
+   (repeatability ``>= periodic_min`` for some whole number of beats).
+5. *Waveform shape*: out-of-plane extent ``sigma3/sigma2`` of the centreline
+   about its best-fit plane; ``< planar_flatness`` is a (near-)planar waveform.
+6. *Simplicity* (thesis ch. 4: planar, rolling-planar and helical beats have
+   two POD modes with > 95 % of the variance, repeat every cycle and have
+   spectral peaks only at the beat frequency and its harmonics; complex beats
+   do not): two-mode variance ``>= pod2_min``, one-beat repeatability
+   ``>= repeat_min``, non-harmonic spectral fraction ``<= subharmonic_max``.
+7. *Roll of the beat plane* (near-planar waveforms): no roll (activity below
+   ``roll_min`` turns per beat) -> planar; a steady roll (reversal fraction
+   ``<= reversal_max``, net ``>= roll_min``) -> rolling-planar; back-and-forth
+   rocking (reversal fraction above ``reversal_max``, amplitude
+   ``>= rocking_min_deg``) -> quasi-planar (thesis ch. 7).
+
+For 2D (microscope) data the roll cannot be measured; a projected length that
+varies by more than ``length_modulation_min`` (an inextensible filament leaving
+the focal plane) is taken as rolling.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+__all__ = ["LABELS", "Classification", "Criteria", "classify"]
+
+LABELS = ("planar", "rolling-planar", "helical", "complex", "quasi-planar", "undetermined")
+
+
+@dataclass(frozen=True)
+class Criteria:
+    """Thresholds of the classification (see module docstring and docs/analysis.md)."""
+
+    min_cycles: float = 4.0
+    min_shape_variation: float = 0.01
+    stationarity_tol: float = 0.25
+    flatness_change_tol: float = 0.15
+    periodic_min: float = 0.5
+    max_period_cycles: int = 6
+    planar_flatness: float = 0.25
+    pod2_min: float = 0.85
+    repeat_min: float = 0.85
+    subharmonic_max: float = 0.15
+    roll_min: float = 0.02
+    reversal_max: float = 0.2
+    rocking_min_deg: float = 5.0
+    length_modulation_min: float = 0.05
+
+
+@dataclass
+class Classification:
+    """A beat label with its deciding numbers.
+
+    Attributes
+    ----------
+    label : str
+        One of :data:`LABELS`.
+    confidence : float or None
+        In [0.5, 1]: 0.5 when a deciding number sits on its threshold, -> 1 far
+        from it (``0.5 + 0.5 tanh(2 |x - threshold| / scale)``, minimum over the
+        criteria that decided). None for ``undetermined``.
+    reason : str
+        One sentence with the deciding numbers.
+    criteria : dict
+        ``name -> {"value", "threshold", "passed"}`` for every criterion evaluated.
+    """
+
+    label: str
+    confidence: float | None
+    reason: str
+    criteria: dict = field(default_factory=dict)
+
+    def to_dict(self) -> dict:
+        """JSON-able form."""
+        return asdict(self)
+
+
+def _conf(value: float, threshold: float, scale: float) -> float:
+    return float(0.5 + 0.5 * np.tanh(2.0 * abs(value - threshold) / scale))
+
+
+def _fmt(x: float | None, nd: int = 3) -> str:
+    return "n/a" if x is None else f"{x:.{nd}g}"
+
+
+def classify(features: dict, criteria: Criteria | None = None) -> Classification:
+    """Label a beat from its features.
+
+    Parameters
+    ----------
+    features : dict
+        Keys (None where not available): ``dimension`` (2 or 3), ``cycles``
+        (beats analysed), ``shape_variation``, ``amplitude_change``,
+        ``flatness_change``, ``best_repeatability`` and ``best_period`` (over
+        1..max_period_cycles beats), ``repeatability`` (one beat), ``pod2``,
+        ``subharmonic_fraction``, ``flatness`` (median sigma3/sigma2),
+        ``roll_activity``, ``roll_rate`` (turns per beat), ``roll_reversal``,
+        ``rocking_deg``, ``length_modulation`` (2D).
+    criteria : Criteria, optional
+        Thresholds (default :class:`Criteria`).
+
+    Returns
+    -------
+    Classification
+    """
+    c = criteria or Criteria()
+    f = features
+    crit: dict = {}
+
+    def check(name: str, value: float | None, threshold: float, above: bool) -> bool | None:
+        if value is None:
+            crit[name] = {"value": None, "threshold": threshold, "passed": None}
+            return None
+        ok = bool(value >= threshold) if above else bool(value < threshold)
+        crit[name] = {"value": float(value), "threshold": threshold, "passed": ok}
+        return ok
+
+    def undetermined(reason: str) -> Classification:
+        return Classification("undetermined", None, reason, crit)
+
+    if not check("shape_variation", f.get("shape_variation"), c.min_shape_variation, True):
+        return undetermined(
+            "no beat: the shape of the centreline does not change in time (relative "
+            f"variation of its curvature {_fmt(f.get('shape_variation'))} < "
+            f"{c.min_shape_variation:g}), as for a rigid body"
+        )
+    cycles = f.get("cycles")
+    if not check("cycles", cycles, c.min_cycles, True):
+        return undetermined(
+            f"only {_fmt(cycles)} beat cycles after the discarded transient; at least "
+            f"{c.min_cycles:g} are needed to classify"
+        )
+    amp = f.get("amplitude_change")
+    flat_change = f.get("flatness_change")
+    st1 = check("amplitude_change", amp, c.stationarity_tol, False)
+    st2 = check("flatness_change", flat_change, c.flatness_change_tol, False)
+    if st1 is False or st2 is False:
+        return undetermined(
+            "not yet periodic: between the two halves of the record the beat amplitude "
+            f"changes by {_fmt(amp)} (tolerance {c.stationarity_tol:g}) and the out-of-plane "
+            f"extent by {_fmt(flat_change)} (tolerance {c.flatness_change_tol:g}); discard "
+            "more cycles (--skip-cycles) or run longer"
+        )
+    dim = f.get("dimension", 3)
+    length_mod = f.get("length_modulation")
+    rolling_2d = dim == 2 and check("length_modulation", length_mod, c.length_modulation_min, True)
+    best = f.get("best_repeatability")
+    periodic = check("best_repeatability", best, c.periodic_min, True)
+    if not periodic and not rolling_2d:
+        return undetermined(
+            f"not periodic: the shape does not recur within {c.max_period_cycles} beats "
+            f"(best repeatability {_fmt(best)} < {c.periodic_min:g})"
+        )
+
+    simple_checks = {
+        "pod2": (f.get("pod2"), c.pod2_min, True, 1 - c.pod2_min),
+        "repeatability": (f.get("repeatability"), c.repeat_min, True, 1 - c.repeat_min),
+        "subharmonic_fraction": (
+            f.get("subharmonic_fraction"),
+            c.subharmonic_max,
+            False,
+            c.subharmonic_max,
+        ),
+    }
+    simple_ok = {k: check(k, v, t, a) for k, (v, t, a, _) in simple_checks.items()}
+    simple = all(v is not False for v in simple_ok.values())
+
+    def simple_conf() -> float:
+        vals = [_conf(v, t, s) for k, (v, t, a, s) in simple_checks.items() if v is not None]
+        if simple:
+            return min(vals) if vals else 0.5
+        fails = [
+            _conf(v, t, s) for k, (v, t, a, s) in simple_checks.items() if simple_ok[k] is False
+        ]
+        return max(fails)
+
+    simple_txt = (
+        f"two-mode variance {_fmt(f.get('pod2'))}, one-beat repeatability "
+        f"{_fmt(f.get('repeatability'))}, non-harmonic power "
+        f"{_fmt(f.get('subharmonic_fraction'))}"
+    )
+
+    if dim == 2:
+        if rolling_2d:
+            conf = _conf(length_mod, c.length_modulation_min, c.length_modulation_min)
+            return Classification(
+                "rolling-planar",
+                conf,
+                f"2D projection whose length varies by {_fmt(length_mod)} (>= "
+                f"{c.length_modulation_min:g}): the beat plane turns out of the focal plane "
+                "(a helical beat would look the same in projection)",
+                crit,
+            )
+        conf_len = _conf(length_mod or 0.0, c.length_modulation_min, c.length_modulation_min)
+        label = "planar" if simple else "complex"
+        return Classification(
+            label,
+            min(conf_len, simple_conf()),
+            f"2D projection of constant length; {simple_txt}",
+            crit,
+        )
+
+    flat = f.get("flatness")
+    planar_shape = check("flatness", flat, c.planar_flatness, False)
+    conf_flat = _conf(flat, c.planar_flatness, c.planar_flatness)
+    if not planar_shape:
+        label = "helical" if simple else "complex"
+        return Classification(
+            label,
+            min(conf_flat, simple_conf()),
+            f"three-dimensional waveform (out-of-plane extent {_fmt(flat)} >= "
+            f"{c.planar_flatness:g}); {simple_txt}",
+            crit,
+        )
+
+    activity = f.get("roll_activity")
+    rate = f.get("roll_rate")
+    reversal = f.get("roll_reversal")
+    rocking = f.get("rocking_deg")
+    moving = check("roll_activity", activity, c.roll_min, True)
+    if not moving:
+        label = "planar" if simple else "complex"
+        conf = min(conf_flat, _conf(activity or 0.0, c.roll_min, c.roll_min), simple_conf())
+        return Classification(
+            label,
+            conf,
+            f"near-planar waveform (out-of-plane extent {_fmt(flat)}) whose plane does not "
+            f"roll ({_fmt(activity)} turns per beat < {c.roll_min:g}); {simple_txt}",
+            crit,
+        )
+    steady = check("roll_reversal", reversal, c.reversal_max, False)
+    net = check("abs_roll_rate", None if rate is None else abs(rate), c.roll_min, True)
+    if steady and net:
+        label = "rolling-planar" if simple else "complex"
+        conf = min(
+            conf_flat,
+            _conf(reversal, c.reversal_max, c.reversal_max),
+            _conf(abs(rate), c.roll_min, c.roll_min),
+            simple_conf(),
+        )
+        return Classification(
+            label,
+            conf,
+            f"near-planar waveform (out-of-plane extent {_fmt(flat)}) whose plane rolls "
+            f"steadily ({_fmt(rate)} turns per beat, reversal fraction {_fmt(reversal)}); "
+            f"{simple_txt}",
+            crit,
+        )
+    rocks = check("rocking_deg", rocking, c.rocking_min_deg, True)
+    if rocks and not steady:
+        conf = min(
+            conf_flat,
+            _conf(reversal, c.reversal_max, c.reversal_max),
+            _conf(rocking, c.rocking_min_deg, c.rocking_min_deg),
+        )
+        return Classification(
+            "quasi-planar",
+            conf,
+            f"near-planar waveform (out-of-plane extent {_fmt(flat)}) whose plane rocks back "
+            f"and forth by {_fmt(rocking)} degrees (reversal fraction {_fmt(reversal)}, net "
+            f"roll {_fmt(rate)} turns per beat)",
+            crit,
+        )
+    # the plane moves, but neither rolls steadily nor rocks by more than rocking_min_deg
+    label = "planar" if simple else "complex"
+    conf = min(
+        conf_flat, _conf(rocking or 0.0, c.rocking_min_deg, c.rocking_min_deg), simple_conf()
+    )
+    return Classification(
+        label,
+        conf,
+        f"near-planar waveform (out-of-plane extent {_fmt(flat)}) whose plane only wobbles "
+        f"(rocking {_fmt(rocking)} degrees < {c.rocking_min_deg:g}, net roll {_fmt(rate)} "
+        f"turns per beat); {simple_txt}",
+        crit,
+    )

@@ -1,0 +1,356 @@
+"""Reading and writing centreline trajectories.
+
+The analysis only needs two root-group variables, ``time`` (T,) and
+``position`` (T, P, D) with D = 2 or 3, whatever their dimensions are called,
+so simulation output (``docs/trajectory-format.md``), tracker output and other
+people's NetCDF-4 / HDF5 / NetCDF-3 files all go through the same code.
+Everything else (``quaternion``, attributes such as ``drive_frequency``) is
+optional.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "Trajectory",
+    "TrajectoryError",
+    "from_array",
+    "read_trajectory",
+    "write_trajectory",
+]
+
+
+class TrajectoryError(ValueError):
+    """Raised when a file or array cannot be analysed as a centreline trajectory."""
+
+
+@dataclass
+class Trajectory:
+    """A sequence of centrelines.
+
+    Attributes
+    ----------
+    time : ndarray, shape (T,)
+        Time of each frame, in the file's time unit, strictly increasing.
+    position : ndarray, shape (T, P, D)
+        Centreline points (D = 2 or 3), ordered from the head (s = 0) to the tail,
+        in the file's length unit.
+    quaternion : ndarray, shape (T, P, 4), or None
+        Unit quaternions (w, x, y, z), scalar first, of the material frames of the
+        P segments; d1, d2, d3 are the columns of R(q) (thesis eq. 10.13). None when
+        orientations are not available.
+    attrs : dict
+        Root-group attributes (e.g. ``drive_frequency``, ``wall``, ``length``),
+        converted to plain Python/NumPy values.
+    source : str or None
+        Where the data came from (a path), for reports.
+    """
+
+    time: np.ndarray
+    position: np.ndarray
+    quaternion: np.ndarray | None = None
+    attrs: dict[str, Any] = field(default_factory=dict)
+    source: str | None = None
+
+    def __post_init__(self) -> None:
+        self.time, self.position, self.quaternion = _validate(
+            self.time, self.position, self.quaternion
+        )
+
+    @property
+    def n_frames(self) -> int:
+        """Number of frames T."""
+        return int(self.position.shape[0])
+
+    @property
+    def n_points(self) -> int:
+        """Number of centreline points P."""
+        return int(self.position.shape[1])
+
+    @property
+    def ndim(self) -> int:
+        """Spatial dimension D of the points (2 or 3)."""
+        return int(self.position.shape[2])
+
+    def drive_frequency(self) -> float | None:
+        """Angular driving frequency (rad per time unit) from the attributes, or None."""
+        value = self.attrs.get("drive_frequency")
+        try:
+            value = float(np.asarray(value).ravel()[0])
+        except (TypeError, ValueError, IndexError):
+            return None
+        if not np.isfinite(value) or value <= 0:
+            return None
+        return value
+
+    def has_wall(self) -> bool:
+        """True when the attributes say a no-slip wall at z = 0 is present."""
+        value = self.attrs.get("wall", 0)
+        try:
+            return bool(int(np.asarray(value).ravel()[0])) and self.ndim == 3
+        except (TypeError, ValueError, IndexError):
+            return False
+
+    def slice(self, start: int, stop: int | None = None) -> Trajectory:
+        """Frames ``start:stop`` as a new trajectory (shares the attributes)."""
+        q = None if self.quaternion is None else self.quaternion[start:stop]
+        return Trajectory(
+            self.time[start:stop], self.position[start:stop], q, dict(self.attrs), self.source
+        )
+
+
+def _validate(time: Any, position: Any, quaternion: Any) -> tuple:
+    try:
+        time = np.asarray(time, dtype=float).reshape(-1)
+        position = np.asarray(position, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise TrajectoryError(f"time and position must be numeric arrays ({exc}).") from exc
+    if position.ndim != 3 or position.shape[2] not in (2, 3):
+        raise TrajectoryError(
+            f"position must have shape (time, points, 2 or 3); got shape {tuple(position.shape)}."
+        )
+    if position.shape[0] != time.size:
+        raise TrajectoryError(
+            f"time has {time.size} entries but position has {position.shape[0]} frames."
+        )
+    if position.shape[1] < 5:
+        raise TrajectoryError(
+            f"a centreline needs at least 5 points per frame; got {position.shape[1]}."
+        )
+    if not np.all(np.isfinite(time)) or not np.all(np.isfinite(position)):
+        raise TrajectoryError("time and position must be finite (no NaN or infinity).")
+    if time.size >= 2 and np.any(np.diff(time) <= 0):
+        raise TrajectoryError("time must be strictly increasing.")
+    if quaternion is not None:
+        quaternion = np.asarray(quaternion, dtype=float)
+        if quaternion.shape != position.shape[:2] + (4,) or position.shape[2] != 3:
+            raise TrajectoryError(
+                "quaternion must have shape (time, points, 4) matching a 3D position; got "
+                f"{tuple(quaternion.shape)}."
+            )
+        if not np.all(np.isfinite(quaternion)):
+            raise TrajectoryError("quaternion must be finite.")
+        norm = np.linalg.norm(quaternion, axis=-1, keepdims=True)
+        if np.any(norm < 1e-12):
+            raise TrajectoryError("quaternion contains zero quaternions.")
+        quaternion = quaternion / norm
+    return time, position, quaternion
+
+
+def from_array(
+    position: Any,
+    frame_rate: float | None = None,
+    time: Any = None,
+    quaternion: Any = None,
+    drive_frequency: float | None = None,
+    **attrs: Any,
+) -> Trajectory:
+    """Wrap a plain array of centrelines as a :class:`Trajectory`.
+
+    Parameters
+    ----------
+    position : array_like, shape (T, P, D)
+        Centrelines, D = 2 (microscope) or 3, head first.
+    frame_rate : float, optional
+        Frames per unit time; used when ``time`` is not given.
+    time : array_like, shape (T,), optional
+        Frame times. One of ``time`` and ``frame_rate`` is required.
+    quaternion : array_like, shape (T, P, 4), optional
+        Material-frame orientations (w, x, y, z).
+    drive_frequency : float, optional
+        Angular driving frequency (rad per time unit), if known.
+    **attrs
+        Further attributes (e.g. ``wall=1``, ``length=1.0``).
+
+    Returns
+    -------
+    Trajectory
+    """
+    position = np.asarray(position, dtype=float)
+    if time is None:
+        if frame_rate is None or not float(frame_rate) > 0:
+            raise TrajectoryError("give either time or a positive frame_rate.")
+        if position.ndim < 1:
+            raise TrajectoryError("position must have shape (time, points, 2 or 3).")
+        time = np.arange(position.shape[0]) / float(frame_rate)
+    if drive_frequency is not None:
+        attrs["drive_frequency"] = float(drive_frequency)
+    return Trajectory(time, position, quaternion, attrs, None)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, bytes):
+        return value.decode("utf-8", "replace")
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind in "SO":
+            items = [_plain(v) for v in value.ravel()]
+            return items[0] if len(items) == 1 else items
+        return value.item() if value.size == 1 else value
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
+
+
+def _move_axes(arr: np.ndarray, n_time: int, last_sizes: tuple[int, ...], name: str) -> np.ndarray:
+    """Put the time axis first and the component axis last, when unambiguous."""
+    if arr.ndim != 3:
+        raise TrajectoryError(
+            f"'{name}' must be three-dimensional (time, points, components); got shape "
+            f"{tuple(arr.shape)}."
+        )
+    if arr.shape[0] != n_time:
+        axes = [i for i in range(3) if arr.shape[i] == n_time]
+        if len(axes) != 1:
+            raise TrajectoryError(
+                f"'{name}' has shape {tuple(arr.shape)}; none of its axes (or more than one) "
+                f"matches the {n_time} entries of 'time'."
+            )
+        arr = np.moveaxis(arr, axes[0], 0)
+    if arr.shape[2] not in last_sizes:
+        axes = [i for i in (1, 2) if arr.shape[i] in last_sizes]
+        if len(axes) != 1:
+            raise TrajectoryError(
+                f"'{name}' must have a component axis of length {' or '.join(map(str, last_sizes))}"
+                f"; got shape {tuple(arr.shape)}."
+            )
+        arr = np.moveaxis(arr, axes[0], 2)
+    return arr
+
+
+def _read_h5(path: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        names = {k for k, v in f.items() if isinstance(v, h5py.Dataset)}
+        missing = [k for k in ("time", "position") if k not in names]
+        if missing:
+            raise TrajectoryError(
+                f"{path} has no root-group variable {' or '.join(repr(m) for m in missing)}; "
+                f"the analysis needs 'time' (frames) and 'position' (frames, points, 2 or 3). "
+                f"Root-group variables found: {sorted(names) or 'none'}."
+            )
+        data = {"time": f["time"][()], "position": f["position"][()]}
+        if "quaternion" in names:
+            data["quaternion"] = f["quaternion"][()]
+        attrs = {k: _plain(v) for k, v in f.attrs.items() if not k.startswith("_")}
+    return data, attrs
+
+
+def _read_xarray(path: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
+    import xarray as xr
+
+    try:
+        ds = xr.open_dataset(path, decode_times=False, mask_and_scale=False)
+    except Exception as exc:  # any reader failure is reported the same way
+        raise TrajectoryError(
+            f"{path} is not a NetCDF or HDF5 file that can be read ({exc})."
+        ) from exc
+    with ds:
+        names = set(ds.variables)
+        missing = [k for k in ("time", "position") if k not in names]
+        if missing:
+            raise TrajectoryError(
+                f"{path} has no variable {' or '.join(repr(m) for m in missing)}; the "
+                "analysis needs 'time' and 'position' (frames, points, 2 or 3)."
+            )
+        data = {
+            k: np.asarray(ds[k].values) for k in ("time", "position", "quaternion") if k in names
+        }
+        attrs = {k: _plain(v) for k, v in ds.attrs.items() if not k.startswith("_")}
+    return data, attrs
+
+
+def read_trajectory(path: str | os.PathLike) -> Trajectory:
+    """Read a trajectory from a NetCDF-4/HDF5 (or NetCDF-3) file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        File with root-group variables ``time`` (T,) and ``position`` (T, P, D),
+        D = 2 or 3, with any dimension names; ``quaternion`` (T, P, 4) and the
+        attributes of ``docs/trajectory-format.md`` are optional.
+
+    Returns
+    -------
+    Trajectory
+
+    Raises
+    ------
+    TrajectoryError
+        When the file is missing, unreadable, lacks ``time``/``position`` or has
+        inconsistent shapes.
+    """
+    path = str(Path(path))
+    if not os.path.exists(path):
+        raise TrajectoryError(f"{path}: no such file.")
+    if os.path.isdir(path):
+        raise TrajectoryError(f"{path} is a directory, not a trajectory file.")
+    import h5py
+
+    if h5py.is_hdf5(path):
+        data, attrs = _read_h5(path)
+    else:
+        data, attrs = _read_xarray(path)
+    time = np.asarray(data["time"])
+    if time.dtype.kind not in "iuf":
+        raise TrajectoryError(f"'time' in {path} must be numeric; got dtype {time.dtype}.")
+    time = time.astype(float).reshape(-1)
+    position = _move_axes(np.asarray(data["position"], dtype=float), time.size, (2, 3), "position")
+    quat = data.get("quaternion")
+    if quat is not None:
+        try:
+            quat = _move_axes(np.asarray(quat, dtype=float), time.size, (4,), "quaternion")
+            if quat.shape[:2] != position.shape[:2] or position.shape[2] != 3:
+                quat = None
+        except TrajectoryError:
+            quat = None
+    # a simulation that is still running may have fewer valid frames than allocated
+    ok = np.isfinite(time) & np.all(np.isfinite(position), axis=(1, 2))
+    if not np.all(ok):
+        keep = np.flatnonzero(ok)
+        if keep.size == 0:
+            raise TrajectoryError(f"{path}: no frame has finite time and positions.")
+        time, position = time[keep], position[keep]
+        quat = None if quat is None else quat[keep]
+    return Trajectory(time, position, quat, attrs, path)
+
+
+def write_trajectory(path: str | os.PathLike, traj: Trajectory) -> None:
+    """Write a trajectory in the project's NetCDF-4 format (``docs/trajectory-format.md``).
+
+    Dimensions are ``time``, ``segment``, ``xyz`` (or ``xy``) and ``wxyz``; the
+    attributes in ``traj.attrs`` are written as root attributes (None values are
+    skipped).
+
+    Parameters
+    ----------
+    path : str or path-like
+        Output file (overwritten).
+    traj : Trajectory
+        Data to write.
+    """
+    import h5netcdf
+
+    comp = "xyz" if traj.ndim == 3 else "xy"
+    with h5netcdf.File(str(path), "w") as f:
+        f.dimensions = {"time": traj.n_frames, "segment": traj.n_points, comp: traj.ndim}
+        v = f.create_variable("time", ("time",), float)
+        v[...] = traj.time
+        v = f.create_variable("position", ("time", "segment", comp), float)
+        v[...] = traj.position
+        if traj.quaternion is not None:
+            f.dimensions["wxyz"] = 4
+            v = f.create_variable("quaternion", ("time", "segment", "wxyz"), float)
+            v[...] = traj.quaternion
+        for key, value in traj.attrs.items():
+            if value is None:
+                continue
+            if isinstance(value, bool):
+                value = int(value)
+            f.attrs[key] = value

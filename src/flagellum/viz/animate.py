@@ -1,0 +1,138 @@
+"""Animation of the beat in the lab frame and in the swimmer's frame.
+
+``.mp4`` files are written by matplotlib's FFMpegWriter through the ffmpeg
+binary bundled with imageio-ffmpeg (nothing to install), ``.gif`` files by
+pillow.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from flagellum.analysis.report import Analysis, compute
+from flagellum.viz.plots import swimmer_frame
+
+__all__ = ["animate"]
+
+
+def _writer(path: Path, fps: int):
+    import matplotlib
+    from matplotlib.animation import FFMpegWriter, PillowWriter
+
+    suffix = path.suffix.lower()
+    if suffix == ".gif":
+        return PillowWriter(fps=fps)
+    if suffix in (".mp4", ".m4v", ".mov"):
+        import imageio_ffmpeg
+
+        matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
+        return FFMpegWriter(fps=fps, codec="libx264", extra_args=["-pix_fmt", "yuv420p"])
+    raise ValueError(f"unsupported animation format '{suffix}': use .mp4 or .gif")
+
+
+def animate(
+    source: Any,
+    path: str | Path,
+    fps: int = 20,
+    cycles: float | None = None,
+    max_frames: int = 240,
+    dpi: int = 90,
+    trail_cycles: float = 3.0,
+    **compute_kwargs: Any,
+) -> Path:
+    """Write an animation of the 3D (or 2D) beat: lab frame left, swimmer's frame right.
+
+    Parameters
+    ----------
+    source : Analysis, or anything :func:`flagellum.analysis.compute` accepts
+        The analysis (or trajectory) to show; only its analysed window is shown.
+    path : str or Path
+        Output ``.mp4`` or ``.gif``.
+    fps : int
+        Frames per second of the video.
+    cycles : float, optional
+        Show only the last ``cycles`` beat cycles (default: the whole window).
+    max_frames : int
+        Frames are subsampled evenly to at most this many.
+    dpi : int
+        Resolution.
+    trail_cycles : float
+        Length of the head's trail in the lab view, in beat cycles.
+    **compute_kwargs
+        Passed to :func:`~flagellum.analysis.compute` when ``source`` is not an
+        Analysis (e.g. ``skip_cycles``, ``drive_frequency``).
+
+    Returns
+    -------
+    Path
+        The file written.
+    """
+    a = source if isinstance(source, Analysis) else compute(source, **compute_kwargs)
+    path = Path(path)
+    writer = _writer(path, fps)
+    length = float(a.report.get("length") or a.centreline.s[-1])
+    lab = a.centreline.r / length
+    body = swimmer_frame(a) / length
+    t = a.time
+    idx = np.arange(t.size)
+    if cycles is not None and a.f_ref:
+        idx = idx[t >= t[-1] - cycles / a.f_ref]
+    if idx.size > max_frames:
+        idx = idx[np.linspace(0, idx.size - 1, max_frames).round().astype(int)]
+    trail = int(round(trail_cycles / (a.f_ref * np.median(np.diff(t))))) if a.f_ref else 50
+    dim = lab.shape[-1]
+    fig = Figure(figsize=(10, 4.8), layout="constrained")
+    FigureCanvasAgg(fig)
+    kw = {"projection": "3d"} if dim == 3 else {}
+    ax_lab = fig.add_subplot(1, 2, 1, **kw)
+    ax_body = fig.add_subplot(1, 2, 2, **kw)
+    # fixed lab-frame limits: a cube around everything shown
+    pts = lab[idx].reshape(-1, dim)
+    centre = 0.5 * (pts.max(axis=0) + pts.min(axis=0))
+    half = 0.5 * float(np.max(pts.max(axis=0) - pts.min(axis=0))) + 0.05
+    blim = float(np.abs(body[idx]).max()) + 0.02
+    for ax, c, h in ((ax_lab, centre, half), (ax_body, np.zeros(dim), blim)):
+        ax.set_xlim(c[0] - h, c[0] + h)
+        ax.set_ylim(c[1] - h, c[1] + h)
+        if dim == 3:
+            ax.set_zlim(c[2] - h, c[2] + h)
+            ax.set_box_aspect((1, 1, 1))
+            ax.set_zlabel("z / L")
+        else:
+            ax.set_aspect("equal")
+        ax.set_xlabel("x / L")
+        ax.set_ylabel("y / L")
+    ax_lab.set_title("lab frame")
+    ax_body.set_title("swimmer's frame")
+    (line_lab,) = ax_lab.plot(*lab[idx[0]].T, "k-", lw=2)
+    (trail_lab,) = ax_lab.plot(*lab[idx[:1], 0].T, "r-", lw=0.8)
+    (line_body,) = ax_body.plot(*body[idx[0]].T, "b-", lw=2)
+    (head_body,) = ax_body.plot(*body[idx[:1], 0].T, "bo", ms=4)
+    title = fig.suptitle("")
+    if dim == 3 and a.height is not None:  # show the wall
+        xx, yy = np.meshgrid(
+            centre[0] + half * np.array([-1, 1]), centre[1] + half * np.array([-1, 1])
+        )
+        ax_lab.plot_surface(xx, yy, np.zeros_like(xx), alpha=0.15, color="grey")
+    with writer.saving(fig, str(path), dpi):
+        for i in idx:
+            lo = max(0, i - trail)
+            for line, data in (
+                (line_lab, lab[i]),
+                (trail_lab, lab[lo : i + 1, 0]),
+                (line_body, body[i]),
+                (head_body, body[i : i + 1, 0]),
+            ):
+                line.set_data(data[:, 0], data[:, 1])
+                if dim == 3:
+                    line.set_3d_properties(data[:, 2])
+            cyc = (t[i] - t[0]) * a.f_ref if a.f_ref else t[i]
+            unit = "beat cycles" if a.f_ref else "time units"
+            title.set_text(f"{a.report.get('beat_type')}: t = {cyc:.2f} {unit}")
+            writer.grab_frame()
+    return path

@@ -1,0 +1,319 @@
+"""Figures of a beat analysis (matplotlib, no pyplot state: safe in scripts and notebooks).
+
+Every function takes an :class:`~flagellum.analysis.report.Analysis` (from
+:func:`flagellum.analysis.compute`) and returns a :class:`matplotlib.figure.Figure`;
+:func:`save_figures` writes them all as PNG files, which is what
+``flagellum plot RUN.nc -o DIR`` does. Time axes are in beat cycles (periods of
+the driving, or of the measured beat when the driving is unknown), arclength in
+units of the filament length.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from flagellum.analysis.report import Analysis
+
+__all__ = [
+    "FIGURES",
+    "plot_beat_cycle",
+    "plot_head_trajectory",
+    "plot_kymographs",
+    "plot_limit_cycle",
+    "plot_pod_modes",
+    "plot_roll",
+    "plot_spectra",
+    "save_figures",
+    "swimmer_frame",
+]
+
+
+def _figure(width: float = 7.0, height: float = 4.5) -> Figure:
+    fig = Figure(figsize=(width, height), layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _cycles(a: Analysis) -> tuple[np.ndarray, str]:
+    if a.f_ref:
+        return (a.time - a.time[0]) * a.f_ref, "time (beat cycles)"
+    return a.time - a.time[0], "time"
+
+
+def _length(a: Analysis) -> float:
+    return float(a.report.get("length") or a.centreline.s[-1])
+
+
+def swimmer_frame(a: Analysis) -> np.ndarray:
+    """Centrelines in the swimmer's frame, shape (T, N, D).
+
+    Each frame is translated to put its centroid at the origin and rotated into
+    its own principal axes (3D: e1 the long axis from head to tail along x, the
+    beat plane's in-plane normal e2 along y, the beat-plane normal along z, all
+    followed continuously in time, so roll and yaw are removed; 2D: the
+    head-to-tail chord along x).
+    """
+    r = a.centreline.r
+    c = r - r.mean(axis=1, keepdims=True)
+    if a.plane is not None:
+        return np.einsum("tij,tnj->tni", a.plane.axes, c)
+    chord = r[:, -1] - r[:, 0]
+    ang = np.arctan2(chord[:, 1], chord[:, 0])
+    cs, sn = np.cos(ang)[:, None], np.sin(ang)[:, None]
+    return np.stack([cs * c[..., 0] + sn * c[..., 1], -sn * c[..., 0] + cs * c[..., 1]], -1)
+
+
+def _last_cycle(a: Analysis, n: int) -> np.ndarray:
+    t = a.time
+    period = 1.0 / a.f_beat if a.f_beat else (1.0 / a.f_ref if a.f_ref else None)
+    if period is None or t[-1] - t[0] < period:
+        idx = np.arange(t.size)
+    else:
+        idx = np.flatnonzero(t >= t[-1] - period)
+    return idx[np.linspace(0, idx.size - 1, min(n, idx.size)).round().astype(int)]
+
+
+def plot_beat_cycle(a: Analysis, n_frames: int = 12) -> Figure:
+    """The beat over its last full cycle, in the swimmer's frame (coloured by phase)."""
+    from matplotlib import colormaps
+
+    x = swimmer_frame(a) / _length(a)
+    idx = _last_cycle(a, n_frames)
+    cmap = colormaps["viridis"]
+    fig = _figure(6.5, 5.0)
+    if x.shape[-1] == 3:
+        ax = fig.add_subplot(projection="3d")
+        for j, i in enumerate(idx):
+            col = cmap(j / max(len(idx) - 1, 1))
+            ax.plot(x[i, :, 0], x[i, :, 1], x[i, :, 2], color=col, lw=1.5)
+            ax.scatter(*x[i, 0], color=col, s=12)
+        lim = np.abs(x[idx]).max()
+        ax.set(
+            xlim=(-lim, lim),
+            ylim=(-lim, lim),
+            zlim=(-lim, lim),
+            xlabel="x / L (long axis)",
+            ylabel="y / L",
+            zlabel="z / L (beat-plane normal)",
+        )
+        ax.set_box_aspect((1, 1, 1))
+    else:
+        ax = fig.add_subplot()
+        for j, i in enumerate(idx):
+            col = cmap(j / max(len(idx) - 1, 1))
+            ax.plot(x[i, :, 0], x[i, :, 1], color=col, lw=1.5)
+            ax.plot(*x[i, 0], "o", color=col, ms=3)
+        ax.set_aspect("equal")
+        ax.set(xlabel="x / L (head-tail chord)", ylabel="y / L")
+    ax.set_title(f"one beat cycle, swimmer's frame ({a.report.get('beat_type')}); dots: head")
+    return fig
+
+
+def _kymo(
+    fig: Figure,
+    ax,
+    a: Analysis,
+    field: np.ndarray,
+    s: np.ndarray,
+    title: str,
+    signed: bool,
+    label: str,
+) -> None:
+    t, tlabel = _cycles(a)
+    length = _length(a)
+    if signed:
+        lim = float(np.percentile(np.abs(field), 99)) or 1.0
+        kw = {"cmap": "RdBu_r", "vmin": -lim, "vmax": lim}
+    else:
+        kw = {"cmap": "magma", "vmin": 0.0, "vmax": float(np.percentile(field, 99)) or 1.0}
+    im = ax.pcolormesh(t, s / length, field.T, shading="auto", rasterized=True, **kw)
+    ax.set(title=title, xlabel=tlabel, ylabel="s / L")
+    fig.colorbar(im, ax=ax, label=label)
+
+
+def plot_kymographs(a: Analysis) -> Figure:
+    """Kymographs: Frenet curvature, torsion, signed curvature, material Omega1..3."""
+    panels = [(a.kappa, a.centreline.s, "Frenet curvature", False, "kappa (1/length)")]
+    if a.tau is not None:
+        panels.append((a.tau, a.centreline.s, "torsion (regularised)", True, "tau (1/length)"))
+    panels.append(
+        (
+            a.signed_curvature,
+            a.s_signed,
+            f"signed curvature ({a.curvature_source})",
+            True,
+            "1/length",
+        )
+    )
+    if a.omega is not None:
+        for j, name in enumerate(("twist Omega1", "curvature Omega2", "curvature Omega3")):
+            panels.append((a.omega[..., j], a.s_omega, f"material {name}", True, "1/length"))
+    ncol = 2 if len(panels) > 1 else 1
+    nrow = int(np.ceil(len(panels) / ncol))
+    fig = _figure(11.0, 3.0 * nrow)
+    axes = fig.subplots(nrow, ncol, squeeze=False).ravel()
+    for ax, (field, s, title, signed, label) in zip(axes, panels, strict=False):
+        _kymo(fig, ax, a, field, s, title, signed, label)
+    for ax in axes[len(panels) :]:
+        ax.set_visible(False)
+    return fig
+
+
+def plot_pod_modes(a: Analysis, n_modes: int = 3) -> Figure:
+    """Mean shape, leading spatial modes and cumulative variance of the signed curvature."""
+    p = a.pod_signed
+    s = a.s_signed / _length(a)
+    fig = _figure(10.0, 4.0)
+    ax1, ax2, ax3 = fig.subplots(1, 3)
+    ax1.plot(s, p.mean, "k")
+    ax1.set(title="mean signed curvature", xlabel="s / L", ylabel="1/length")
+    for i in range(min(n_modes, p.modes.shape[0])):
+        ax2.plot(s, p.modes[i], label=f"mode {i + 1} ({p.variance_fraction[i]:.1%})")
+    ax2.set(title="spatial modes", xlabel="s / L")
+    ax2.legend(fontsize=8)
+    k = min(10, p.cumulative.size)
+    ax3.plot(np.arange(1, k + 1), p.cumulative[:k], "o-", label="signed curvature")
+    if a.pod_tau is not None:
+        kt = min(10, a.pod_tau.cumulative.size)
+        ax3.plot(np.arange(1, kt + 1), a.pod_tau.cumulative[:kt], "s--", label="torsion")
+    ax3.axhline(0.95, color="grey", lw=0.8, ls=":")
+    ax3.set(title="cumulative variance", xlabel="number of modes", ylim=(0, 1.02))
+    ax3.legend(fontsize=8)
+    return fig
+
+
+def plot_limit_cycle(a: Analysis) -> Figure:
+    """B1 against B2 of the signed curvature (the limit cycle), coloured by time."""
+    b = a.pod_signed.coefficients
+    fig = _figure(5.0, 4.5)
+    ax = fig.add_subplot()
+    if b.shape[1] >= 2:
+        t, tlabel = _cycles(a)
+        sc = ax.scatter(b[:, 0], b[:, 1], c=t, s=3, cmap="viridis")
+        ax.plot(b[:, 0], b[:, 1], color="grey", lw=0.3)
+        fig.colorbar(sc, ax=ax, label=tlabel)
+    ax.set(xlabel="B1", ylabel="B2", title="limit cycle of the signed curvature")
+    ax.set_aspect("equal", adjustable="datalim")
+    return fig
+
+
+def plot_spectra(a: Analysis) -> Figure:
+    """Normalised power spectra of B1, B2, the head position and the head's d3."""
+    fig = _figure(7.0, 4.5)
+    ax = fig.add_subplot()
+    names = {
+        "B1": "B1 (signed curvature)",
+        "B2": "B2",
+        "head": "head position (transverse)",
+        "head_d3": "head d3 (transverse)",
+    }
+    for key, label in names.items():
+        if key in a.spectra:
+            f, p = a.spectra[key]
+            ax.semilogy(f, np.maximum(p, 1e-12), label=label, lw=1.2)
+    ref = "driving" if a.f_drive else "beat"
+    ax.set(
+        xlim=(0, 5),
+        ylim=(1e-6, 2),
+        xlabel=f"frequency / {ref} frequency",
+        ylabel="normalised PSD",
+        title="power spectra",
+    )
+    for n in range(1, 5):
+        ax.axvline(n, color="grey", lw=0.5, ls=":")
+    ax.legend(fontsize=8)
+    return fig
+
+
+def plot_head_trajectory(a: Analysis) -> Figure:
+    """Head trajectory (3D or 2D) and, near a wall, the head height over time."""
+    h = a.head / _length(a)
+    wall = a.height is not None
+    fig = _figure(11.0 if wall else 6.0, 4.5)
+    if h.shape[1] == 3:
+        ax = fig.add_subplot(1, 2 if wall else 1, 1, projection="3d")
+        ax.plot(h[:, 0], h[:, 1], h[:, 2], lw=0.8)
+        ax.scatter(*h[0], color="g", s=15, label="start")
+        ax.scatter(*h[-1], color="r", s=15, label="end")
+        ax.set(xlabel="x / L", ylabel="y / L", zlabel="z / L")
+    else:
+        ax = fig.add_subplot(1, 2 if wall else 1, 1)
+        ax.plot(h[:, 0], h[:, 1], lw=0.8)
+        ax.plot(*h[0], "go", ms=4, label="start")
+        ax.plot(*h[-1], "ro", ms=4, label="end")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set(xlabel="x / L", ylabel="y / L")
+    ax.set_title("head trajectory")
+    ax.legend(fontsize=8)
+    if wall:
+        ax2 = fig.add_subplot(1, 2, 2)
+        t, tlabel = _cycles(a)
+        ax2.plot(t, a.height / _length(a), lw=0.8)
+        acc = a.report.get("accumulation_height")
+        if acc is not None:
+            ax2.axhline(acc, color="r", ls="--", lw=1, label=f"accumulation {acc:.3f} L")
+            ax2.legend(fontsize=8)
+        ax2.set(xlabel=tlabel, ylabel="head height / L", title="height above the wall")
+    return fig
+
+
+def plot_roll(a: Analysis) -> Figure | None:
+    """Cumulative roll angle of the beat plane (None when it is not defined)."""
+    if a.roll is None:
+        return None
+    t, tlabel = _cycles(a)
+    fig = _figure(6.0, 3.5)
+    ax = fig.add_subplot()
+    ax.plot(t, np.degrees(a.roll))
+    rate = a.report.get("roll_rate")
+    ax.set(
+        xlabel=tlabel,
+        ylabel="roll angle (degrees)",
+        title=f"beat-plane roll ({rate:+.3f} turns per beat, {a.report.get('roll_direction')})"
+        if rate is not None
+        else "beat-plane roll",
+    )
+    return fig
+
+
+FIGURES = {
+    "beat_cycle": plot_beat_cycle,
+    "kymographs": plot_kymographs,
+    "pod_modes": plot_pod_modes,
+    "limit_cycle": plot_limit_cycle,
+    "spectra": plot_spectra,
+    "head_trajectory": plot_head_trajectory,
+    "roll": plot_roll,
+}
+
+
+def save_figures(a: Analysis, outdir: str | Path, dpi: int = 120) -> list[Path]:
+    """Write every figure of :data:`FIGURES` as ``outdir/<name>.png``.
+
+    Parameters
+    ----------
+    a : Analysis
+    outdir : str or Path
+        Created if needed.
+    dpi : int
+
+    Returns
+    -------
+    list of Path
+        Files written.
+    """
+    out = Path(outdir)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, fn in FIGURES.items():
+        fig = fn(a)
+        if fig is None:
+            continue
+        path = out / f"{name}.png"
+        fig.savefig(path, dpi=dpi)
+        written.append(path)
+    return written
