@@ -2,7 +2,7 @@
 
 Skeletonisation (scikit-image), the longest path through the skeleton graph (which
 removes the spurs and measures the longest one left out), the head (the thick end of
-the path, its centre refined on the intensity), a least-squares cubic spline (the
+the path, its centre refined on the intensity), a least-squares quintic spline (the
 low-pass filter), sub-pixel refinement on the intensity ridge across the centreline,
 the tail tip placed where the line's brightness falls to half, and uniform resampling
 in arclength.
@@ -231,18 +231,26 @@ def _mean_shift(image: np.ndarray, centre: np.ndarray, radius: float, n_iter: in
     return c
 
 
-def _spline(u: np.ndarray, points: np.ndarray, spacing: float, weights: np.ndarray | None):
-    """Least-squares cubic spline through ``points`` (K, 2) over parameter ``u``."""
+def _spline(
+    u: np.ndarray, points: np.ndarray, spacing: float, weights: np.ndarray | None, k: int = 5
+):
+    """Least-squares spline of degree ``k`` through ``points`` (K, 2) over parameter ``u``.
+
+    Quintic by default, so that the curvature (a second derivative) is itself smooth
+    (C2) across the knots rather than piecewise linear.
+    """
     total = u[-1]
     n_inner = max(int(total / spacing) - 1, 0)
-    inner = np.linspace(0, total, n_inner + 2)[1:-1]
-    knots = np.concatenate([[u[0]] * 4, inner, [u[-1]] * 4])
-    try:
-        return make_lsq_spline(u, points, knots, k=3, w=weights)
-    except (ValueError, np.linalg.LinAlgError):
-        # Too few points between knots (Schoenberg-Whitney): fewer knots.
-        knots = np.concatenate([[u[0]] * 4, [u[-1]] * 4])
-        return make_lsq_spline(u, points, knots, k=3, w=weights)
+    while True:
+        inner = np.linspace(0, total, n_inner + 2)[1:-1]
+        knots = np.concatenate([[u[0]] * (k + 1), inner, [u[-1]] * (k + 1)])
+        try:
+            return make_lsq_spline(u, points, knots, k=k, w=weights)
+        except (ValueError, np.linalg.LinAlgError):
+            # Too few points between knots (Schoenberg-Whitney): fewer knots.
+            if n_inner == 0:
+                return make_lsq_spline(u, points, knots, k=min(k, 3), w=weights)
+            n_inner //= 2
 
 
 def fit_centreline(
@@ -263,7 +271,7 @@ def fit_centreline(
     image : ndarray
         Enhanced intensity, for the sub-pixel refinement and the tip.
     knot_spacing : float
-        Knot spacing of the least-squares cubic spline, pixels (the low-pass cut-off).
+        Knot spacing of the least-squares quintic spline, pixels (the low-pass cut-off).
     subpixel : bool
         Move each point to the centroid of the intensity profile across the line.
     profile_halfwidth : float
@@ -350,35 +358,49 @@ def _prune_tail(points: np.ndarray, image: np.ndarray) -> np.ndarray:
 
 
 def _tip(curve: np.ndarray, image: np.ndarray, spacing: float) -> np.ndarray:
-    """Move the tail end to where the intensity along the line falls to half its level."""
+    """Put the tail end where the brightness along the line falls to half its level.
+
+    Along the curve's last ``spacing`` pixels, a stretch dimmer than half the distal
+    level is cut off (at the interpolated crossing); otherwise the curve is extended
+    straight along its end direction up to the crossing (at most ``2 spacing``).
+    """
     s = arclength(curve)
     if s[-1] < 4 * spacing:
         return curve
-    back = curve[s >= s[-1] - spacing]
-    direction = back[-1] - back[0]
+    values = ndimage.map_coordinates(image, curve.T, order=1, mode="nearest")
+    level = _distal_level(curve, values)
+    if level <= 0:
+        return curve
+    half = 0.5 * level
+    tail = np.nonzero(s >= s[-1] - spacing)[0]
+    dim = tail[values[tail] < half]
+    if dim.size:
+        j = int(dim[0])
+        if j == 0:
+            return curve
+        v0, v1 = values[j - 1], values[j]
+        frac = (v0 - half) / max(v0 - v1, 1e-12)
+        s_end = s[j - 1] + frac * (s[j] - s[j - 1])
+        keep = s < s_end
+        end = np.array([np.interp(s_end, s, curve[:, k]) for k in range(2)])
+        return np.concatenate([curve[keep], end[None]], axis=0)
+    back = curve[np.searchsorted(s, s[-1] - min(3.0, spacing))]
+    direction = curve[-1] - back
     norm = np.linalg.norm(direction)
     if norm < 1e-9:
         return curve
     direction /= norm
-    level = _distal_level(curve, ndimage.map_coordinates(image, curve.T, order=1, mode="nearest"))
-    if level <= 0:
-        return curve
-    steps = np.arange(-spacing, 3 * spacing + 1e-9, 0.25)
+    steps = np.arange(0.25, 2 * spacing + 1e-9, 0.25)
     probe = curve[-1][None, :] + steps[:, None] * direction[None, :]
-    values = ndimage.map_coordinates(image, probe.T, order=1, mode="constant", cval=0.0)
-    below = np.nonzero(values < 0.5 * level)[0]
-    if below.size == 0 or below[0] == 0:
-        return curve
-    j = below[0]
-    # Linear interpolation of the half-level crossing between samples j-1 and j.
-    v0, v1 = values[j - 1], values[j]
-    frac = (v0 - 0.5 * level) / max(v0 - v1, 1e-12)
-    reach = steps[j - 1] + frac * (steps[j] - steps[j - 1])
-    if reach >= 0:
-        extra = np.arange(0.5, reach + 1e-9, 0.5)
-        tail = curve[-1][None, :] + np.append(extra, reach)[:, None] * direction[None, :]
-        return np.concatenate([curve, tail[np.append(extra, reach) > 0]], axis=0)
-    keep = s <= s[-1] + reach
-    cut = curve[keep]
-    end = curve[-1] + reach * direction
-    return np.concatenate([cut, end[None]], axis=0)
+    ahead = ndimage.map_coordinates(image, probe.T, order=1, mode="constant", cval=0.0)
+    below = np.nonzero(ahead < half)[0]
+    if below.size == 0:
+        return curve  # no clear end within reach: leave it
+    j = int(below[0])
+    v0 = values[-1] if j == 0 else ahead[j - 1]
+    s0 = 0.0 if j == 0 else steps[j - 1]
+    frac = (v0 - half) / max(v0 - ahead[j], 1e-12)
+    reach = s0 + frac * (steps[j] - s0)
+    extra = np.append(np.arange(0.5, reach, 0.5), reach)
+    extra = extra[extra > 1e-6]
+    return np.concatenate([curve, curve[-1][None, :] + extra[:, None] * direction], axis=0)

@@ -118,7 +118,6 @@ def has_static_structure(
     background: np.ndarray,
     samples: list[np.ndarray],
     *,
-    median_size: int,
     gaussian_sigma: float,
     tophat_size: int,
 ) -> bool:
@@ -129,7 +128,7 @@ def has_static_structure(
     Static debris also answers ``True``, which is harmless (the top-hat remains).
     """
     size = max(tophat_size, 15)
-    kwargs = dict(median_size=median_size, gaussian_sigma=gaussian_sigma, tophat_size=size)
+    kwargs = dict(median_size=1, gaussian_sigma=max(gaussian_sigma, 1.0), tophat_size=size)
     bg = enhance(background, **kwargs)
     level, sigma = noise_level(bg)
     peaks = []

@@ -39,7 +39,7 @@ class BackgroundSettings(_Section):
         description="Subtract the per-pixel temporal median of the video. 'auto' does so "
         "unless part of the cell stays put (a tethered head would vanish).",
     )
-    temporal_frames: int = Field(64, ge=3, description="Frames sampled for the temporal median.")
+    temporal_frames: int = Field(25, ge=3, description="Frames sampled for the temporal median.")
     spatial_size_um: float = Field(
         12.0,
         ge=0,
@@ -86,7 +86,10 @@ class SelectSettings(_Section):
         15.0, gt=0, description="Largest head displacement between frames before 'lost'."
     )
     roi_margin_um: float = Field(
-        20.0, gt=0, description="Margin around the previous cell searched in the next frame."
+        10.0,
+        gt=0,
+        description="Margin around the previous cell searched in the next frame (then four "
+        "times as far, then the whole frame, if the cell reaches the border of the region).",
     )
 
 
@@ -94,10 +97,12 @@ class CentrelineSettings(_Section):
     """Skeleton to centreline: spur removal, sub-pixel refinement, low-pass, resampling."""
 
     n_points: int = Field(100, ge=5, description="Points per centreline, uniform in arclength.")
-    knot_spacing_px: float = Field(
-        5.0,
+    knot_spacing_um: float = Field(
+        6.0,
         gt=0,
-        description="Knot spacing of the least-squares cubic spline (the low-pass filter).",
+        description="Knot spacing of the least-squares quintic spline, the low-pass filter "
+        "of the centreline (at least 5 pixels are used). Shorter keeps finer bends and more "
+        "noise; keep it below about a quarter of the beat's wavelength.",
     )
     subpixel: bool = Field(True, description="Refine each point on the intensity ridge.")
     profile_halfwidth_px: float = Field(

@@ -62,6 +62,7 @@ def travelling_wave(
     velocity_um_s: tuple[float, float] = (0.0, 0.0),
     head_position_um: tuple[float, float] = (0.0, 0.0),
     heading: float = 0.0,
+    rise_um: float = 0.0,
 ) -> SyntheticBeat:
     """A planar (or rolling-planar) travelling curvature wave.
 
@@ -91,6 +92,9 @@ def travelling_wave(
         Position of point 0 at t = 0, µm.
     heading : float
         Direction of the mean axis in the focal plane, radians from x.
+    rise_um : float
+        The wave's amplitude rises smoothly (a cubic smoothstep) from 0 at the head to
+        κ₀ over this length, as in real flagella; 0 for a uniform amplitude.
 
     Returns
     -------
@@ -100,7 +104,12 @@ def travelling_wave(
     s = np.linspace(0.0, length_um, n_points)
     k = 2 * np.pi / (wavelength_um or length_um)
     omega = 2 * np.pi * beat_frequency
-    kappa = mean_curvature + curvature_amplitude * np.sin(k * s[None, :] - omega * t[:, None])
+    envelope = np.ones_like(s)
+    if rise_um > 0:
+        x = np.clip(s / rise_um, 0.0, 1.0)
+        envelope = x * x * (3.0 - 2.0 * x)
+    wave = np.sin(k * s[None, :] - omega * t[:, None])
+    kappa = mean_curvature + curvature_amplitude * envelope[None, :] * wave
     ds = np.diff(s)
     theta = np.concatenate(
         [np.zeros((t.size, 1)), np.cumsum(0.5 * (kappa[:, 1:] + kappa[:, :-1]) * ds, axis=1)],

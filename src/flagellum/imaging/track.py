@@ -267,12 +267,12 @@ def track_video(
     # Background: temporal median, unless part of the cell stays put.
     background = None
     mode = settings.background.temporal
-    sample_idx = np.unique(np.linspace(0, n_frames - 1, min(5, n_frames)).astype(int))
+    sample_idx = np.unique(np.linspace(0, n_frames - 1, min(3, n_frames)).astype(int))
     samples = [np.asarray(frames[i], dtype=np.float32) for i in sample_idx]
     if mode != "off" and n_frames >= 3:
         background = temporal_background(frames, settings.background.temporal_frames)
         if mode == "auto" and has_static_structure(
-            background, samples, tophat_size=sc.tophat, **filt
+            background, samples, tophat_size=sc.tophat, gaussian_sigma=filt["gaussian_sigma"]
         ):
             background = None
     used = "temporal median + top-hat" if background is not None else "top-hat only"
@@ -328,13 +328,18 @@ def _roi(prev: _Frame | None, margin: int, shape: tuple[int, int]) -> tuple[int,
 
 
 def _track_frame(raw, background, prev, settings, sc, level, sigma, filt, shape) -> _Frame:
-    roi = _roi(prev, sc.margin, shape)
-    res = _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, filt, shape)
+    # Search near the previous cell first, then farther, then everywhere.
     full = (0, shape[0], 0, shape[1])
-    if roi != full and (res is None or res == "retry"):
-        res = _segment_and_fit(raw, background, prev, full, settings, sc, level, sigma, filt, shape)
+    regions = [_roi(prev, sc.margin, shape), _roi(prev, 4 * sc.margin, shape), full]
+    res = None
+    for k, roi in enumerate(regions):
+        if k and roi == regions[k - 1]:
+            continue
+        res = _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, filt, shape)
+        if res != "retry":
+            break
     if res is None or res == "retry":
-        return _Frame(flag=FLAGS["no_cell"], roi=roi)
+        return _Frame(flag=FLAGS["no_cell"], roi=regions[0])
     return res
 
 
@@ -436,7 +441,7 @@ def _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, fil
     curve = fit_centreline(
         pts,
         e,
-        knot_spacing=cfg_c.knot_spacing_px,
+        knot_spacing=max(cfg_c.knot_spacing_um / sc.px, 5.0),
         subpixel=cfg_c.subpixel,
         profile_halfwidth=cfg_c.profile_halfwidth_px,
     )
