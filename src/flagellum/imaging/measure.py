@@ -128,8 +128,12 @@ def detect_roll(
         dt = float(np.median(np.diff(t)))
         f, p = power_spectrum(v, dt)
         flash = peak_frequency(f, p, fmin=1.0 / (t[-1] - t[0] + dt))
-    evidence = {(True, True): "head and length", (True, False): "head",
-                (False, True): "length", (False, False): "none"}[(rolling, out_of_plane)]  # fmt: skip
+    evidence = {
+        (True, True): "head and length",
+        (True, False): "head",
+        (False, True): "length",
+        (False, False): "none",
+    }[(rolling, out_of_plane)]
     return RollDetection(
         rolling=rolling,
         out_of_plane=out_of_plane,
