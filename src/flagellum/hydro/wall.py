@@ -51,8 +51,10 @@ def _image_blocks(
     tt: np.ndarray,
     rr: np.ndarray,
     rt: np.ndarray,
+    coupling_only: bool,
 ) -> None:
-    """Image tensors for receiver ``i`` and source ``j`` (may be equal) into 3x3 arrays."""
+    """Image tensors for receiver ``i`` and source ``j`` into 3x3 arrays (``rt`` only if
+    ``coupling_only``)."""
     pi = math.pi
     h = pos[j, 2]
     e0 = pos[i, 0] - pos[j, 0]
@@ -73,55 +75,55 @@ def _image_blocks(
     h2 = h * h
     z2 = z * z
     z3 = z2 * z
-    ca = (
-        -3.0 / (4.0 * r)
-        - 3.0 * h * z / (2.0 * r2)
-        + 3.0 * h2 / (2.0 * r3)
-        + 3.0 * a2 * z2 / (2.0 * r3)
-        - a2 / (2.0 * r3)
-        + a4 / (2.0 * r5)
-        - 5.0 * a4 * z2 / (2.0 * r5)
-    )
-    cb = (
-        -3.0 / (4.0 * r)
-        + 9.0 * h * z / (2.0 * r2)
-        - 9.0 * h2 / (2.0 * r3)
-        + 3.0 * a2 / (2.0 * r3)
-        - 15.0 * a2 * z2 / (2.0 * r3)
-        - 5.0 * a4 / (2.0 * r5)
-        + 35.0 * a4 * z2 / (2.0 * r5)
-    )
-    cc = (
-        3.0 * h / (2.0 * r2)
-        - 9.0 * h * z2 / r2
-        + 9.0 * h2 * z / r3
-        - 3.0 * a2 * z / r3
-        + 15.0 * a2 * z3 / r3
-        + 10.0 * a4 * z / r5
-        - 35.0 * a4 * z3 / r5
-    )
-    cd = 3.0 * h / (2.0 * r2) - 5.0 * a4 * z / r5
-    ce = -3.0 * h2 / r3 - 3.0 * a2 * z2 / r3 - 2.0 * a4 / r5 + 15.0 * a4 * z2 / r5
-    ft = 1.0 / (6.0 * pi * mu)
-    fr = 1.0 / (16.0 * pi * mu * r3)
-    # c = e_z x e = (-e1, e0, 0)
-    c = (-e1, e0, 0.0)
-    for p in range(3):
-        for q in range(3):
-            ee = e[p] * e[q]
-            v = cb * ee
-            w = -3.0 * ee + 6.0 * c[p] * c[q]
-            if p == q:
-                v += ca
-                w += 1.0 - 6.0 * z2
-            if q == 2:
-                v += cc * e[p]
-            if p == 2:
-                v += cd * e[q]
-                w += 6.0 * z * e[q]
-            tt[p, q] = ft * v
-            rr[p, q] = fr * w
-    tt[2, 2] += ft * ce
+    c = (-e1, e0, 0.0)  # e_z x e
+    if not coupling_only:
+        ca = (
+            -3.0 / (4.0 * r)
+            - 3.0 * h * z / (2.0 * r2)
+            + 3.0 * h2 / (2.0 * r3)
+            + 3.0 * a2 * z2 / (2.0 * r3)
+            - a2 / (2.0 * r3)
+            + a4 / (2.0 * r5)
+            - 5.0 * a4 * z2 / (2.0 * r5)
+        )
+        cb = (
+            -3.0 / (4.0 * r)
+            + 9.0 * h * z / (2.0 * r2)
+            - 9.0 * h2 / (2.0 * r3)
+            + 3.0 * a2 / (2.0 * r3)
+            - 15.0 * a2 * z2 / (2.0 * r3)
+            - 5.0 * a4 / (2.0 * r5)
+            + 35.0 * a4 * z2 / (2.0 * r5)
+        )
+        cc = (
+            3.0 * h / (2.0 * r2)
+            - 9.0 * h * z2 / r2
+            + 9.0 * h2 * z / r3
+            - 3.0 * a2 * z / r3
+            + 15.0 * a2 * z3 / r3
+            + 10.0 * a4 * z / r5
+            - 35.0 * a4 * z3 / r5
+        )
+        cd = 3.0 * h / (2.0 * r2) - 5.0 * a4 * z / r5
+        ce = -3.0 * h2 / r3 - 3.0 * a2 * z2 / r3 - 2.0 * a4 / r5 + 15.0 * a4 * z2 / r5
+        ft = 1.0 / (6.0 * pi * mu)
+        fr = 1.0 / (16.0 * pi * mu * r3)
+        for p in range(3):
+            for q in range(3):
+                ee = e[p] * e[q]
+                v = cb * ee
+                w = -3.0 * ee + 6.0 * c[p] * c[q]
+                if p == q:
+                    v += ca
+                    w += 1.0 - 6.0 * z2
+                if q == 2:
+                    v += cc * e[p]
+                if p == 2:
+                    v += cd * e[q]
+                    w += 6.0 * z * e[q]
+                tt[p, q] = ft * v
+                rr[p, q] = fr * w
+        tt[2, 2] += ft * ce
     # rotation from force
     alpha = -2.0 * h / r3 + 2.0 * a2 * z / r4
     beta = -12.0 * h * z / r3 + (20.0 * z2 - 2.0) * a2 / r4
@@ -202,9 +204,9 @@ def add_wall_terms(
     for i in range(n):
         for j in range(i + 1, n):
             # tt and rr of (j <- i) are the transposes of (i <- j) (reciprocity): only the
-            # coupling of the reversed pair is needed, the rest lands in scratch.
-            _image_blocks(positions, j, i, a, mu, tt, rr, k_ji)
-            _image_blocks(positions, i, j, a, mu, tt, rr, k_ij)
+            # coupling of the reversed pair is needed.
+            _image_blocks(positions, j, i, a, mu, tt, rr, k_ji, True)
+            _image_blocks(positions, i, j, a, mu, tt, rr, k_ij, False)
             bi = 6 * i
             bj = 6 * j
             for p in range(3):

@@ -1,0 +1,497 @@
+"""Tests for flagellum.hydro: RPY / Swan-Brady mobilities, the authors' variant, RFT."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from flagellum.hydro import (
+    RFT,
+    RPY,
+    Hydrodynamics,
+    make_hydrodynamics,
+    mobility_matrix,
+    rft_coefficients,
+    rft_mobility_matrix,
+)
+
+REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
+MOBILITY_CASES = [
+    "mobility_free_bent12",
+    "mobility_free_chain10",
+    "mobility_free_helix20",
+    "mobility_wall_chain10_h2a",
+    "mobility_wall_chain10_h5a",
+    "mobility_wall_chain10_h40a",
+    "mobility_wall_helix20",
+]
+PI = math.pi
+
+
+@pytest.fixture(scope="module")
+def hydro_reference() -> Path:
+    """The read-only reference data beside the repository (skip when absent)."""
+    if not REFERENCE.is_dir():
+        pytest.skip(f"reference mobility matrices not found at {REFERENCE}")
+    return REFERENCE
+
+
+def load_case(directory: Path, name: str) -> dict:
+    path = directory / f"{name}.npz"
+    if not path.is_file():
+        pytest.skip(f"{path} not found")
+    with np.load(path) as d:
+        return {k: d[k] for k in d.files}
+
+
+def case_args(d: dict) -> tuple:
+    return d["positions"], float(d["radius"]), float(d["viscosity"]), bool(d["wall"])
+
+
+def rel_err(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.abs(a - b).max() / np.abs(b).max())
+
+
+def block(m: np.ndarray, i: int, j: int, rows: str, cols: str) -> np.ndarray:
+    """3x3 block: rows 't' (velocity) or 'r' (angular velocity) of i, cols 't' (force) /
+    'r' (torque) of j."""
+    r0 = 6 * i + (0 if rows == "t" else 3)
+    c0 = 6 * j + (0 if cols == "t" else 3)
+    return m[r0 : r0 + 3, c0 : c0 + 3]
+
+
+def two_spheres(r: float, a: float = 1.0, height: float = 0.0, axis=(1.0, 0.0, 0.0)):
+    d = np.asarray(axis, float)
+    d /= np.linalg.norm(d)
+    p = np.zeros((2, 3))
+    p[:, 2] = height
+    p[1] += r * d
+    return p
+
+
+def cross_matrix(v) -> np.ndarray:
+    x, y, z = v
+    return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
+
+
+# ---------------------------------------------------------------------------
+# Reference matrices
+# ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("name", MOBILITY_CASES)
+def test_correct_tensors_match_reference(hydro_reference: Path, name: str) -> None:
+    d = load_case(hydro_reference, name)
+    m = mobility_matrix(*case_args(d))
+    assert m.shape == d["M"].shape
+    assert rel_err(m, d["M"]) < 1e-10
+
+
+@pytest.mark.parametrize("name", MOBILITY_CASES)
+def test_authors_tensors_match_reference(hydro_reference: Path, name: str) -> None:
+    d = load_case(hydro_reference, name)
+    m = mobility_matrix(*case_args(d), tensors="authors")
+    assert rel_err(m, d["M_authors"]) < 1e-10
+
+
+@pytest.mark.parametrize("name", MOBILITY_CASES)
+def test_authors_matrix_is_asymmetric(hydro_reference: Path, name: str) -> None:
+    d = load_case(hydro_reference, name)
+    m = mobility_matrix(*case_args(d), tensors="authors")
+    asym = np.abs(m - m.T).max() / np.abs(m).max()
+    assert asym > 1e-3  # free space ~0.5 %, much more above a wall
+    correct = mobility_matrix(*case_args(d))
+    assert np.array_equal(correct, correct.T)
+
+
+def test_authors_wall_matrix_is_indefinite(hydro_reference: Path) -> None:
+    d = load_case(hydro_reference, "mobility_wall_chain10_h2a")
+    m = mobility_matrix(*case_args(d), tensors="authors")
+    assert np.linalg.eigvalsh(0.5 * (m + m.T)).min() < -1e4
+    assert np.linalg.eigvalsh(mobility_matrix(*case_args(d))).min() > 0.0
+
+
+# ---------------------------------------------------------------------------
+# Symmetry and positive definiteness on random configurations
+# ---------------------------------------------------------------------------
+
+
+@st.composite
+def chains(draw, wall: bool):
+    """Random non-overlapping chains of unit spheres (a = 1), optionally above a wall."""
+    n = draw(st.integers(2, 7))
+    steps = draw(
+        st.lists(
+            st.tuples(
+                st.floats(0.0, math.pi),
+                st.floats(0.0, 2.0 * math.pi),
+                st.floats(2.0, 5.0),
+            ),
+            min_size=n - 1,
+            max_size=n - 1,
+        )
+    )
+    pts = [np.zeros(3)]
+    for theta, phi, length in steps:
+        direction = np.array(
+            [math.sin(theta) * math.cos(phi), math.sin(theta) * math.sin(phi), math.cos(theta)]
+        )
+        pts.append(pts[-1] + length * direction)
+    p = np.array(pts)
+    diff = p[:, None, :] - p[None, :, :]
+    dist = np.sqrt((diff**2).sum(-1)) + 10.0 * np.eye(n)
+    assume(dist.min() >= 2.0)
+    if wall:
+        gap = draw(st.floats(0.0, 20.0))
+        p[:, 2] = (p[:, 2] - p[:, 2].min()) + (1.0 + gap)  # lowest exactly at 1 + gap
+    return p
+
+
+def scaled(m: np.ndarray, a: float = 1.0) -> np.ndarray:
+    """Nondimensionalise with the single-sphere mobilities, for well-conditioned checks."""
+    n = m.shape[0] // 6
+    s = np.tile(np.r_[np.full(3, math.sqrt(6 * PI * a)), np.full(3, math.sqrt(8 * PI * a**3))], n)
+    return m * s[:, None] * s[None, :]
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(p=chains(wall=False))
+def test_free_space_symmetric_positive_definite(p: np.ndarray) -> None:
+    m = mobility_matrix(p, 1.0, 1.0)
+    assert np.array_equal(m, m.T)
+    np.linalg.cholesky(scaled(m))
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.filter_too_much])
+@given(p=chains(wall=True))
+def test_wall_symmetric_positive_definite(p: np.ndarray) -> None:
+    m = mobility_matrix(p, 1.0, 1.0, wall=True)
+    assert np.array_equal(m, m.T)
+    np.linalg.cholesky(scaled(m))
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    p=st.lists(
+        st.tuples(st.floats(-1.5, 1.5), st.floats(-1.5, 1.5), st.floats(-1.5, 1.5)),
+        min_size=2,
+        max_size=6,
+    )
+)
+def test_overlapping_free_space_stays_positive_definite(p) -> None:
+    m = mobility_matrix(np.array(p), 1.0, 1.0)
+    assert np.array_equal(m, m.T)
+    np.linalg.cholesky(scaled(m) + 1e-12 * np.eye(m.shape[0]))
+
+
+# ---------------------------------------------------------------------------
+# Known values
+# ---------------------------------------------------------------------------
+
+
+def test_single_sphere_free_space() -> None:
+    a, mu = 0.3, 2.5
+    m = mobility_matrix([[0.1, -2.0, 4.0]], a, mu)
+    expected = np.diag([1 / (6 * PI * mu * a)] * 3 + [1 / (8 * PI * mu * a**3)] * 3)
+    np.testing.assert_allclose(m, expected, rtol=1e-15, atol=0)
+    np.testing.assert_allclose(mobility_matrix([[0, 0, 0]], a, mu, tensors="authors"), expected)
+
+
+@pytest.mark.parametrize("h_over_a", [1.0, 1.5, 3.0, 10.0])
+def test_single_sphere_wall_self_mobility(h_over_a: float) -> None:
+    a, mu = 0.5, 1.3
+    h = h_over_a * a
+    m = mobility_matrix([[0.2, 0.7, h]], a, mu, wall=True)
+    s = a / h
+    par = (1 - 9 * s / 16 + s**3 / 8 - s**5 / 16) / (6 * PI * mu * a)
+    perp = (1 - 9 * s / 8 + s**3 / 2 - s**5 / 8) / (6 * PI * mu * a)
+    rot_par = (1 - 5 * s**3 / 16) / (8 * PI * mu * a**3)
+    rot_perp = (1 - s**3 / 8) / (8 * PI * mu * a**3)
+    np.testing.assert_allclose(np.diag(m), [par, par, perp, rot_par, rot_par, rot_perp], rtol=1e-14)
+    # rotation from force: omega = a^2 / (64 pi mu h^4) e_z x F (rolling sense), and the
+    # translation-torque block is its transpose
+    k = a**2 / (64 * PI * mu * h**4)
+    np.testing.assert_allclose(block(m, 0, 0, "r", "t"), k * cross_matrix((0, 0, 1)), atol=1e-15)
+    np.testing.assert_array_equal(block(m, 0, 0, "t", "r"), block(m, 0, 0, "r", "t").T)
+    assert m[4, 0] > 0  # F_x pushes the sphere to roll: omega_y > 0
+    # authors: opposite translation-from-torque, rotation-from-force -1/a times correct
+    ma = mobility_matrix([[0.2, 0.7, h]], a, mu, wall=True, tensors="authors")
+    np.testing.assert_allclose(block(ma, 0, 0, "t", "r"), -block(m, 0, 0, "t", "r"), atol=1e-15)
+    np.testing.assert_allclose(block(ma, 0, 0, "r", "t"), -block(m, 0, 0, "r", "t") / a, atol=1e-15)
+
+
+def test_wall_self_mobility_leading_faxen_lorentz_term() -> None:
+    a, mu = 1.0, 1.0
+    for h in (1e2, 1e3):
+        m = mobility_matrix([[0, 0, h]], a, mu, wall=True)
+        rel = m[0, 0] * 6 * PI * mu * a - 1.0
+        assert rel == pytest.approx(-9 * a / (16 * h), rel=3 * (a / h) ** 2)
+        rel_perp = m[2, 2] * 6 * PI * mu * a - 1.0
+        assert rel_perp == pytest.approx(-9 * a / (8 * h), rel=3 * (a / h) ** 2)
+
+
+@pytest.mark.parametrize("tensors", ["swan-brady", "authors"])
+def test_wall_tends_to_free_space_far_above(tensors: str) -> None:
+    a = 0.01
+    rng = np.random.default_rng(3)
+    p = np.cumsum(rng.normal(size=(6, 3)), axis=0) * 4 * a
+    errors = []
+    for h_over_a in (1e2, 1e4):
+        q = p + [0.0, 0.0, h_over_a * a - p[:, 2].min()]
+        free = mobility_matrix(q, a, 1.0, tensors=tensors)
+        wall = mobility_matrix(q, a, 1.0, wall=True, tensors=tensors)
+        errors.append(rel_err(wall, free))
+    assert errors[1] < 1e-4  # leading term 9a/(16h) = 5.6e-5 of the self mobility
+    assert errors[1] < errors[0] / 50
+
+
+def test_far_field_pair_values() -> None:
+    a, mu, r = 1.0, 1.0, 5.0
+    m = mobility_matrix(two_spheres(r, a), a, mu)
+    # receiver 0, source 1: x = r0 - r1 = -r e_x
+    tt = block(m, 0, 1, "t", "t")
+    np.testing.assert_allclose(
+        np.diag(tt),
+        [2 * (1 - 2 * a**2 / (3 * r**2)) / (8 * PI * mu * r)]
+        + [(1 + 2 * a**2 / (3 * r**2)) / (8 * PI * mu * r)] * 2,
+        rtol=1e-14,
+    )
+    rr = block(m, 0, 1, "r", "r")
+    np.testing.assert_allclose(
+        np.diag(rr), np.array([2.0, -1.0, -1.0]) / (16 * PI * mu * r**3), rtol=1e-14
+    )
+    # omega_0 = F_1 x e / (8 pi mu r^2), e = (r0 - r1)/r = -e_x: F = e_y gives +e_z
+    rt = block(m, 0, 1, "r", "t")
+    assert rt[2, 1] == pytest.approx(1 / (8 * PI * mu * r**2), rel=1e-14)
+    # reciprocity: M^tr_ij = (M^rt_ji)^T; the authors have the opposite sign
+    np.testing.assert_array_equal(block(m, 0, 1, "t", "r"), block(m, 1, 0, "r", "t").T)
+    ma = mobility_matrix(two_spheres(r, a), a, mu, tensors="authors")
+    np.testing.assert_allclose(block(ma, 0, 1, "t", "r"), -block(m, 0, 1, "t", "r"))
+    np.testing.assert_allclose(block(ma, 0, 1, "r", "t"), block(m, 0, 1, "r", "t"))
+
+
+def test_overlap_form_hand_values() -> None:
+    a, mu, r = 1.0, 1.0, 1.0
+    m = mobility_matrix(two_spheres(r, a), a, mu)
+    st_, sr = 1 / (6 * PI * mu * a), 1 / (8 * PI * mu * a**3)
+    np.testing.assert_allclose(
+        np.diag(block(m, 0, 1, "t", "t")), st_ * np.array([1 - 6 / 32, 1 - 9 / 32, 1 - 9 / 32])
+    )
+    iso = 1 - 27 / 32 + 5 / 64
+    np.testing.assert_allclose(
+        np.diag(block(m, 0, 1, "r", "r")), sr * np.array([iso + 9 / 32 - 3 / 64, iso, iso])
+    )
+    assert block(m, 0, 1, "r", "t")[2, 1] == pytest.approx((1 - 3 / 8) / (16 * PI * mu * a**2))
+
+
+@pytest.mark.parametrize("wall", [False, True])
+def test_overlap_form_continuous_at_contact(wall: bool) -> None:
+    a = 0.01
+    axis = (0.3, -0.5, 0.2)
+    h = 3 * a if wall else 0.0
+    eps = 1e-9
+    inner = mobility_matrix(two_spheres(2 * a * (1 - eps), a, h, axis), a, 1.0, wall=wall)
+    outer = mobility_matrix(two_spheres(2 * a * (1 + eps), a, h, axis), a, 1.0, wall=wall)
+    assert rel_err(inner, outer) < 1e-8
+    # the authors use the far-field form inside 2a: it differs there
+    far = mobility_matrix(two_spheres(a, a, h, axis), a, 1.0, wall=wall, tensors="authors")
+    near = mobility_matrix(two_spheres(a, a, h, axis), a, 1.0, wall=wall)
+    assert rel_err(far, near) > 1e-2
+
+
+def test_coincident_spheres_act_as_one() -> None:
+    a, mu = 0.2, 1.0
+    m = mobility_matrix([[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]], a, mu)
+    single = mobility_matrix([[1.0, 2.0, 3.0]], a, mu)
+    for i in range(2):
+        for j in range(2):
+            np.testing.assert_allclose(m[6 * i : 6 * i + 6, 6 * j : 6 * j + 6], single)
+    with pytest.raises(ValueError, match="coincide"):
+        mobility_matrix([[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]], a, mu, tensors="authors")
+
+
+# ---------------------------------------------------------------------------
+# Resistive force theory
+# ---------------------------------------------------------------------------
+
+
+def test_rft_hand_computed_segment() -> None:
+    # a = 0.01, mu = 1, dL = 0.02, L = 1, free space, by hand:
+    # 1/C_t = ln(9)/(2 pi 0.02) = 17.484957628..., 1/C_n = (ln 9 + 1/2)/(4 pi 0.02) = 10.7319156...
+    inv_ct, inv_cn = rft_coefficients(0.01, 1.0, 0.02, 1.0)
+    assert inv_ct == pytest.approx(17.48495762830299, rel=1e-13)
+    assert inv_cn == pytest.approx(10.731915602800186, rel=1e-13)
+    t = np.array([[1.0, 1.0, 0.0]]) / math.sqrt(2.0)
+    m = rft_mobility_matrix([[0.0, 0.0, 0.0]], t, 0.01, 1.0, 0.02, 1.0)
+    v = m[:3, :3] @ [1.0, 0.0, 0.0]
+    # t t/C_t + (I - t t)/C_n applied to e_x, t = (1,1,0)/sqrt 2
+    np.testing.assert_allclose(v, [14.108436615551588, 3.376521012751402, 0.0], rtol=1e-13)
+    np.testing.assert_allclose(m[3:, 3:], np.eye(3) / (8 * PI * 1e-6), rtol=1e-14)
+    assert not m[:3, 3:].any() and not m[3:, :3].any()
+
+
+@pytest.mark.parametrize(
+    "h, branch",
+    [(50.0, "far"), (10.0, "middle"), (4.0, "middle"), (1.0, "near"), (0.3, "near")],
+)
+def test_rft_wall_branches(h: float, branch: str) -> None:
+    a, mu, dl, L = 0.01, 0.7, 0.04, 2.0
+    two, four = 2 * PI * mu * dl, 4 * PI * mu * dl
+    h_abs = h * L
+    if branch == "far":
+        want = (math.log(2 * L / a) / two, (math.log(2 * L / a) + 0.5) / four)
+    elif branch == "middle":
+        want = (
+            (math.log(2 / a) - 0.807 - 3 * L / (8 * h_abs)) / two,
+            (math.log(2 / a) + 0.193 - 3 * L / (4 * h_abs)) / four,
+        )
+    else:
+        want = (math.log(2 * h_abs / a) / two, math.log(2 * h_abs / a) / four)
+    got = rft_coefficients(a, mu, dl, L, height=h_abs)
+    assert got == pytest.approx(want, rel=1e-14)
+    t = np.array([[0.0, 0.0, 3.0]])  # normalised internally
+    m = rft_mobility_matrix([[0.0, 0.0, h_abs]], t, a, mu, dl, L, wall=True)
+    np.testing.assert_allclose(np.diag(m)[:3], [want[1], want[1], want[0]], rtol=1e-14)
+
+
+def test_rft_block_diagonal_and_matches_class() -> None:
+    rng = np.random.default_rng(0)
+    p = rng.normal(size=(5, 3)) + [0, 0, 5]
+    t = rng.normal(size=(5, 3))
+    m = rft_mobility_matrix(p, t, 0.01, 1.0, 0.02, 1.0)
+    mask = np.kron(np.eye(5), np.ones((6, 6))).astype(bool)
+    assert not m[~mask].any()
+    assert np.array_equal(m, m.T)
+    assert np.linalg.eigvalsh(m).min() > 0
+    np.testing.assert_array_equal(RFT(0.01, 1.0, 0.02, 1.0).mobility(p, t), m)
+
+
+# ---------------------------------------------------------------------------
+# Interface
+# ---------------------------------------------------------------------------
+
+
+def test_interface_objects() -> None:
+    rng = np.random.default_rng(1)
+    p = np.cumsum(rng.normal(size=(4, 3)), axis=0) * 0.05 + [0, 0, 1.0]
+    t = rng.normal(size=(4, 3))
+    ft = rng.normal(size=24)
+    rpy = make_hydrodynamics(
+        "rpy", radius=0.01, viscosity=1.0, spacing=0.02, length=0.08, wall=True
+    )
+    assert isinstance(rpy, RPY) and isinstance(rpy, Hydrodynamics)
+    first = rpy.mobility(p, t)
+    np.testing.assert_array_equal(first, mobility_matrix(p, 0.01, 1.0, wall=True))
+    assert rpy.mobility(p + 0.01, t) is first  # reused buffer
+    np.testing.assert_allclose(
+        rpy.velocities(p, t, ft), mobility_matrix(p, 0.01, 1.0, wall=True) @ ft
+    )
+    assert rpy.mobility(p[:2], t[:2]).shape == (12, 12)
+    authors = make_hydrodynamics(
+        "rpy",
+        radius=0.01,
+        viscosity=1.0,
+        spacing=0.02,
+        length=0.08,
+        wall=False,
+        tensors="authors",
+    )
+    np.testing.assert_array_equal(
+        authors.mobility(p, t), mobility_matrix(p, 0.01, 1.0, tensors="authors")
+    )
+    rft = make_hydrodynamics(
+        "rft",
+        radius=0.01,
+        viscosity=1.0,
+        spacing=0.02,
+        length=1.0,
+        wall=False,
+        tensors="authors",
+    )
+    assert isinstance(rft, RFT) and isinstance(rft, Hydrodynamics)
+    np.testing.assert_array_equal(
+        rft.mobility(p, t), rft_mobility_matrix(p, t, 0.01, 1.0, 0.02, 1.0)
+    )
+    np.testing.assert_allclose(rft.velocities(p, t, ft), rft.mobility(p, t) @ ft)
+
+
+# ---------------------------------------------------------------------------
+# Bad inputs
+# ---------------------------------------------------------------------------
+
+GOOD = np.array([[0.0, 0.0, 1.0], [0.1, 0.0, 1.0]])
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"positions": np.zeros(3)}, "positions"),
+        ({"positions": np.zeros((2, 2))}, "positions"),
+        ({"positions": np.zeros((0, 3))}, "positions"),
+        ({"positions": [[0, 0, np.nan]]}, "positions"),
+        ({"positions": [[0, 0, np.inf]]}, "positions"),
+        ({"positions": "abc"}, "positions"),
+        ({"radius": 0.0}, "radius"),
+        ({"radius": -1.0}, "radius"),
+        ({"radius": np.nan}, "radius"),
+        ({"radius": "0.1"}, "radius"),
+        ({"radius": True}, "radius"),
+        ({"viscosity": 0.0}, "viscosity"),
+        ({"viscosity": np.inf}, "viscosity"),
+        ({"tensors": "rpy"}, "tensors.*swan-brady.*authors"),
+        ({"tensors": None}, "tensors"),
+        ({"wall": "yes"}, "wall"),
+    ],
+)
+def test_mobility_matrix_bad_inputs(kwargs: dict, match: str) -> None:
+    args = {"positions": GOOD, "radius": 0.01, "viscosity": 1.0, "wall": False}
+    args.update(kwargs)
+    with pytest.raises(ValueError, match=match):
+        mobility_matrix(**args)
+
+
+@pytest.mark.parametrize("tensors", ["swan-brady", "authors"])
+def test_wall_rejects_spheres_below_one_radius(tensors: str) -> None:
+    p = np.array([[0.0, 0.0, 0.05], [0.1, 0.0, 0.004], [0.2, 0.0, 0.02]])
+    with pytest.raises(ValueError, match=r"sphere 1 .* z = 0\.004"):
+        mobility_matrix(p, 0.01, 1.0, wall=True, tensors=tensors)
+    with pytest.raises(ValueError, match="sphere 1"):
+        RPY(0.01, 1.0, wall=True, tensors=tensors).mobility(p, None)
+    with pytest.raises(ValueError, match="sphere 1"):
+        rft_mobility_matrix(p, np.ones((3, 3)), 0.01, 1.0, 0.02, 0.06, wall=True)
+    mobility_matrix(p, 0.01, 1.0)  # free space accepts anything
+    p[1, 2] = 0.01
+    mobility_matrix(p, 0.01, 1.0, wall=True, tensors=tensors)  # touching the wall is allowed
+
+
+def test_rft_and_factory_bad_inputs() -> None:
+    t = np.ones((2, 3))
+    with pytest.raises(ValueError, match="tangents"):
+        rft_mobility_matrix(GOOD, np.ones((3, 3)), 0.01, 1.0, 0.02, 0.04)
+    with pytest.raises(ValueError, match="tangents"):
+        rft_mobility_matrix(GOOD, [[1, 0, 0], [0, 0, 0]], 0.01, 1.0, 0.02, 0.04)
+    with pytest.raises(ValueError, match="spacing"):
+        rft_mobility_matrix(GOOD, t, 0.01, 1.0, -0.02, 0.04)
+    with pytest.raises(ValueError, match="length"):
+        rft_mobility_matrix(GOOD, t, 0.01, 1.0, 0.02, 0.0)
+    with pytest.raises(ValueError, match="not positive"):  # ln(0.09 L / a) < 0
+        rft_mobility_matrix(GOOD, t, 0.01, 1.0, 0.02, 0.04)
+    with pytest.raises(ValueError, match="height"):
+        rft_coefficients(0.01, 1.0, 0.02, 1.0, height=0.001)
+    with pytest.raises(ValueError, match="model.*rpy.*rft"):
+        make_hydrodynamics("sph", radius=0.01, viscosity=1.0, spacing=0.02, length=1.0, wall=False)
+    with pytest.raises(ValueError, match="tensors"):
+        make_hydrodynamics(
+            "rft", radius=0.01, viscosity=1.0, spacing=0.02, length=1.0, wall=False, tensors="x"
+        )
+    with pytest.raises(ValueError, match="radius"):
+        RPY(-0.01, 1.0)
+    with pytest.raises(ValueError, match="viscosity"):
+        RFT(0.01, 0.0, 0.02, 1.0)
+    with pytest.raises(ValueError, match="force_torque"):
+        RPY(0.01, 1.0).velocities(GOOD, t, np.ones(6))
