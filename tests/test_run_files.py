@@ -100,7 +100,7 @@ def _cli(*args, **kwargs):
 def test_sigkill_leaves_readable_file_and_resume_matches(tmp_path):
     """Kill -9 mid-run: the file opens, holds a prefix of the frames, and --resume finishes
     to the same numbers as an uninterrupted run."""
-    steps = 400
+    steps = 6000
     cfg_path = write_config(tmp_path, steps)
     ref = run(load_config(cfg_path), tmp_path / "ref.nc")
     assert ref.completed

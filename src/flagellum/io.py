@@ -25,18 +25,33 @@ from pathlib import Path
 import h5netcdf
 import numpy as np
 
-from flagellum.solver.residual import StepCoefficients
-from flagellum.solver.stepper import JacobianAnchor, RodState
+from flagellum.solver.stepper import RodState
 
 FORMAT_VERSION = 1
 
 
 @dataclass
 class Checkpoint:
-    """What a resumed run needs: the state, the Jacobian anchor and the frame count."""
+    """What a resumed run needs: the state, the solver's Jacobian state and the frame count.
+
+    Attributes
+    ----------
+    state : RodState
+        Everything the next step's equations depend on.
+    inverse : dict of ndarray, or None
+        The approximate inverse Jacobian carried into the next step
+        (:meth:`flagellum.solver.jacobian.InverseJacobian.arrays`).
+    inverse_step : float
+        The effective step ``β h`` it was computed for.
+    stale : bool
+        Whether the next step recomputes it.
+    frames : int
+        Frames in the file, the initial one included.
+    """
 
     state: RodState
-    anchor: JacobianAnchor | None
+    inverse: dict | None
+    inverse_step: float
     stale: bool
     frames: int
 
@@ -167,18 +182,16 @@ def _write_checkpoint(f, cp: Checkpoint) -> None:
         dims = ("joint", "three") if arr.shape[0] == n - 1 else (
             ("n", "four") if arr.shape[1] == 4 else ("n", "three"))
         g.create_variable(name, dims, data=arr)
-    a = cp.anchor
-    g.attrs["has_anchor"] = int(a is not None)
-    if a is not None:
-        h = g.create_group("jacobian_anchor")
-        c = a.coefficients
-        h.attrs["coefficients"] = np.array([c.a1, c.a2, c.c, c.beta, c.step])
-        h.create_variable("unknowns", ("unknown",), data=a.unknowns)
-        h.create_variable("old_quaternions", ("n", "four"), data=a.old_quaternions)
-        h.create_variable("old_positions", ("n", "three"), data=a.old_positions)
-        h.create_variable("older_positions", ("n", "three"), data=a.older_positions)
-        h.create_variable("old_increments", ("n", "three"), data=a.old_increments)
-        h.create_variable("active_moments", ("joint", "three"), data=a.active_moments)
+    g.attrs["inverse_step"] = float(cp.inverse_step)
+    g.attrs["has_inverse"] = int(cp.inverse is not None)
+    if cp.inverse is not None:
+        h = g.create_group("inverse_jacobian")
+        corrections = cp.inverse["corrections_a"].shape[0]
+        h.dimensions = {"row": 6 * n, "col": 6 * n, "correction": corrections}
+        h.create_variable("lu", ("row", "col"), data=cp.inverse["lu"])
+        h.create_variable("pivots", ("row",), data=cp.inverse["pivots"])
+        h.create_variable("corrections_a", ("correction", "col"), data=cp.inverse["corrections_a"])
+        h.create_variable("corrections_b", ("correction", "col"), data=cp.inverse["corrections_b"])
 
 
 def read_checkpoint(path: str | os.PathLike[str]) -> tuple[Checkpoint, dict]:
@@ -209,19 +222,11 @@ def read_checkpoint(path: str | os.PathLike[str]) -> tuple[Checkpoint, dict]:
             previous_step=float(g.attrs["previous_step"]),
             **arrays,
         )
-        anchor = None
-        if int(g.attrs["has_anchor"]):
-            h = g.groups["jacobian_anchor"]
-            c = np.asarray(h.attrs["coefficients"], dtype=float)
-            anchor = JacobianAnchor(
-                unknowns=np.array(h["unknowns"][:]),
-                old_quaternions=np.array(h["old_quaternions"][:]),
-                old_positions=np.array(h["old_positions"][:]),
-                older_positions=np.array(h["older_positions"][:]),
-                old_increments=np.array(h["old_increments"][:]),
-                active_moments=np.array(h["active_moments"][:]),
-                coefficients=StepCoefficients(*[float(v) for v in c]),
-            )
-        cp = Checkpoint(state=state, anchor=anchor, stale=bool(int(g.attrs["jacobian_stale"])),
-                        frames=int(g.attrs["frames"]))
+        inverse = None
+        if int(g.attrs["has_inverse"]):
+            h = g.groups["inverse_jacobian"]
+            inverse = {k: np.array(h[k][:]) for k in
+                       ("lu", "pivots", "corrections_a", "corrections_b")}
+        cp = Checkpoint(state=state, inverse=inverse, inverse_step=float(g.attrs["inverse_step"]),
+                        stale=bool(int(g.attrs["jacobian_stale"])), frames=int(g.attrs["frames"]))
     return cp, attrs

@@ -26,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 import xarray as xr
+from threadpoolctl import threadpool_limits
 
 from flagellum.config import SimulationConfig
 from flagellum.driving import TravellingWave
@@ -272,7 +273,18 @@ def run(
     Returns
     -------
     RunResult
+
+    Notes
+    -----
+    BLAS is limited to one thread for the run: the solver's dense algebra is on
+    (6N, 6N) matrices, for which threads only cost time (50x slower with a loaded
+    machine), and sweeps run one simulation per core.
     """
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _run(cfg, path, resume=resume, progress=progress, commit_interval=commit_interval)
+
+
+def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
     if commit_interval is None:
         commit_interval = float(os.environ.get("FLAGELLUM_COMMIT_INTERVAL", "2.0"))
     schedule = Schedule.from_config(cfg)
@@ -302,7 +314,7 @@ def run(
             )
         writer.load_existing(target)
         state = checkpoint.state
-        stepper.restore_anchor(checkpoint.anchor, checkpoint.stale)
+        stepper.restore_jacobian(checkpoint.inverse, checkpoint.inverse_step, checkpoint.stale)
         if checkpoint.frames != writer.frames:
             raise ResumeError(f"cannot resume {target}: its checkpoint does not match its frames")
     else:
@@ -312,7 +324,8 @@ def run(
     status = "running"
 
     def _checkpoint() -> Checkpoint:
-        return Checkpoint(state=state, anchor=stepper.anchor, stale=stepper.jacobian_stale,
+        inverse, inverse_step, stale = stepper.jacobian_state()
+        return Checkpoint(state=state, inverse=inverse, inverse_step=inverse_step, stale=stale,
                           frames=writer.frames)
 
     def _on_signal(signum, frame):  # noqa: ARG001

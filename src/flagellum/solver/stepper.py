@@ -10,14 +10,19 @@ keeps everything saved so far.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
 from flagellum.driving import TravellingWave
 from flagellum.rod.kirchhoff import RodParameters
 from flagellum.solver.broyden import bad_broyden
-from flagellum.solver.jacobian import SelfMobility, finite_difference_jacobian
+from flagellum.solver.jacobian import (
+    FrozenMobility,
+    InverseJacobian,
+    SelfMobility,
+    approximate_jacobian,
+)
 from flagellum.solver.residual import StepCoefficients, StepResidual
 
 
@@ -112,24 +117,6 @@ class StepReport:
     jacobians: int = 0
 
 
-@dataclass
-class JacobianAnchor:
-    """The inputs from which the current approximate inverse Jacobian was computed.
-
-    Keeping these (a few kilobytes) instead of the matrix lets a resumed run
-    rebuild exactly the same matrix.
-    """
-
-    unknowns: np.ndarray
-    old_quaternions: np.ndarray
-    old_positions: np.ndarray
-    older_positions: np.ndarray
-    old_increments: np.ndarray
-    active_moments: np.ndarray
-    coefficients: StepCoefficients
-    extra: dict = field(default_factory=dict)
-
-
 class Stepper:
     """Implicit stepper of an internally driven Kirchhoff rod.
 
@@ -153,7 +140,8 @@ class Stepper:
         How many times a failing step may be halved.
     refresh_after : int
         Recompute the full Jacobian before the next step when a step needed more
-        iterations than this. (The local one is recomputed every step.)
+        iterations than this. Otherwise the inverse Jacobian, as Broyden's updates
+        left it, is carried to the next step. (The local one is recomputed every step.)
     local_hydrodynamics : object, optional
         Mobility for the ``"local"`` Jacobian; defaults to the isolated-sphere one.
     """
@@ -169,7 +157,7 @@ class Stepper:
         max_iterations: int,
         jacobian: str = "full",
         max_retries: int = 3,
-        refresh_after: int = 10,
+        refresh_after: int = 12,
         local_hydrodynamics=None,
     ) -> None:
         if jacobian not in ("full", "local"):
@@ -183,61 +171,56 @@ class Stepper:
         self.refresh_after = refresh_after
         self.residual = StepResidual(rod, hydrodynamics)
         if jacobian == "full":
-            jac_hydro = hydrodynamics
+            self._jacobian_mobility = hydrodynamics
         else:
-            jac_hydro = local_hydrodynamics or SelfMobility(rod.segments, rod.radius, viscosity)
-        self._jacobian_residual = StepResidual(rod, jac_hydro)
-        self._inverse: np.ndarray | None = None
-        self.anchor: JacobianAnchor | None = None
+            self._jacobian_mobility = local_hydrodynamics or SelfMobility(
+                rod.segments, rod.radius, viscosity
+            )
+        self._frozen = FrozenMobility(np.empty((6 * rod.segments, 6 * rod.segments)))
+        self._jacobian_residual = StepResidual(rod, self._frozen)
+        self.inverse: InverseJacobian | None = None
         self._stale = True
 
     # -- Jacobian management -------------------------------------------------
-    def _compute_inverse(self, anchor: JacobianAnchor) -> np.ndarray:
-        r = self._jacobian_residual
-        r.prepare(
-            anchor.old_quaternions,
-            anchor.old_positions,
-            anchor.older_positions,
-            anchor.old_increments,
-            anchor.active_moments,
-            anchor.coefficients,
-        )
-        jac = finite_difference_jacobian(r, anchor.unknowns)
-        return np.linalg.inv(jac)
-
     @property
     def jacobian_stale(self) -> bool:
         """Whether the next step will recompute the approximate Jacobian."""
         return self._stale
 
-    def restore_anchor(self, anchor: JacobianAnchor | None, stale: bool) -> None:
-        """Rebuild the approximate inverse Jacobian from a saved anchor (for resuming)."""
-        self.anchor = anchor
-        self._inverse = None if anchor is None else self._compute_inverse(anchor)
-        self._stale = stale or anchor is None
+    def jacobian_state(self) -> tuple[dict[str, np.ndarray] | None, float, bool]:
+        """What the next step needs of the Jacobian: ``(arrays, β h, stale)``."""
+        if self.inverse is None:
+            return None, 0.0, True
+        return self.inverse.arrays(), self.inverse.step, self._stale
+
+    def restore_jacobian(self, arrays: dict[str, np.ndarray] | None, step: float,
+                         stale: bool) -> None:
+        """Restore the state returned by :meth:`jacobian_state` (for resuming)."""
+        self.inverse = None if arrays is None else InverseJacobian.from_arrays(arrays, step)
+        self._stale = bool(stale) or arrays is None
 
     def _refresh(self, guess: np.ndarray, report: StepReport) -> None:
         r = self.residual
-        self.anchor = JacobianAnchor(
-            unknowns=guess.copy(),
-            old_quaternions=r.old_quaternions.copy(),
-            old_positions=r.old_positions.copy(),
-            older_positions=r.older_positions.copy(),
-            old_increments=r.old_increments.copy(),
-            active_moments=r.active_moments.copy(),
-            coefficients=r.coefficients,
-        )
-        self._inverse = self._compute_inverse(self.anchor)
+        j = self._jacobian_residual
+        j.prepare(r.old_quaternions, r.old_positions, r.older_positions, r.old_increments,
+                  r.active_moments, r.coefficients)
+        j.configure(guess)
+        self._frozen.matrix[:] = self._jacobian_mobility.mobility(j.positions, j.tangents)
+        jac = approximate_jacobian(j, guess, self._frozen.matrix)
+        c = r.coefficients
+        self.inverse = InverseJacobian.factorise(jac, c.beta * c.step)
         self._stale = False
         report.jacobians += 1
 
     def _needs_refresh(self, coefficients: StepCoefficients) -> bool:
-        if self._inverse is None or self._stale or self.jacobian == "local":
+        if self.inverse is None or self._stale or self.jacobian == "local":
             return True
-        a = self.anchor.coefficients
-        return abs(a.beta * a.step - coefficients.beta * coefficients.step) > 1e-12 * abs(
-            coefficients.beta * coefficients.step
-        )
+        if self.inverse.full:
+            return True
+        # The Jacobian is only a starting approximation, improved by Broyden's updates:
+        # refresh it when the effective step β h has changed by more than 20 %.
+        bh = coefficients.beta * coefficients.step
+        return abs(self.inverse.step - bh) > 0.2 * bh
 
     # -- stepping -------------------------------------------------------------
     def _guess(self, state: RodState, coefficients: StepCoefficients) -> np.ndarray:
@@ -280,13 +263,13 @@ class Stepper:
             self._refresh(guess, report)
             fresh = True
         result = bad_broyden(
-            self.residual, guess, self._inverse, self.tolerance, self.max_iterations
+            self.residual, guess, self.inverse, self.tolerance, self.max_iterations
         )
         report.iterations += result.iterations
         if not result.converged and not fresh:
             self._refresh(guess, report)
             result = bad_broyden(
-                self.residual, guess, self._inverse, self.tolerance, self.max_iterations
+                self.residual, guess, self.inverse, self.tolerance, self.max_iterations
             )
             report.iterations += result.iterations
         if not result.converged:
