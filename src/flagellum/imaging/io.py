@@ -38,6 +38,7 @@ __all__ = [
     "Video",
     "as_video",
     "read_video",
+    "write_video",
 ]
 
 #: Pixel types accepted from files: 8- and 16-bit unsigned integers and 32-bit floats.
@@ -613,3 +614,86 @@ def _read_images(files: list[Path], channel, source: str) -> tuple[np.ndarray, d
             )
         frames.append(image)
     return np.stack(frames), {"format": "images", "files": len(files)}
+
+
+# --------------------------------------------------------------------------- writing
+
+
+def write_video(video: Video, path: str | Path) -> Path:
+    """Write a :class:`Video` to a file that :func:`read_video` reads back.
+
+    Parameters
+    ----------
+    video : Video
+    path : str or Path
+        ``.tif`` / ``.tiff``: an ImageJ hyperstack keeping the pixel type, the pixel
+        size (µm) and the frame interval; ``.ome.tif``: OME-TIFF with per-frame
+        ``DeltaT``; ``.mp4`` / ``.avi``: 8-bit grey video (frames scaled to 0-255 when
+        they are not already ``uint8``) at the video's frame rate, without pixel size;
+        a path without suffix: a folder of numbered PNG images.
+
+    Returns
+    -------
+    Path
+    """
+    path = Path(path)
+    name = path.name.lower()
+    frames = np.asarray(video.frames)
+    fps = video.fps
+    try:
+        if name.endswith((".ome.tif", ".ome.tiff")):
+            import tifffile
+
+            meta: dict[str, Any] = {"axes": "TYX"}
+            if video.pixel_size_um:
+                meta.update(PhysicalSizeX=video.pixel_size_um, PhysicalSizeXUnit="µm",
+                            PhysicalSizeY=video.pixel_size_um, PhysicalSizeYUnit="µm")  # fmt: skip
+            if video.time is not None:
+                meta["Plane"] = {"DeltaT": [float(t) for t in video.time],
+                                 "DeltaTUnit": ["s"] * len(video.time)}  # fmt: skip
+            tifffile.imwrite(path, frames, ome=True, metadata=meta)
+        elif name.endswith((".tif", ".tiff")):
+            import tifffile
+
+            meta = {"axes": "TYX", "unit": "um"}
+            if fps:
+                meta["finterval"] = 1.0 / fps
+            kwargs: dict[str, Any] = {}
+            if video.pixel_size_um:
+                kwargs["resolution"] = (1.0 / video.pixel_size_um, 1.0 / video.pixel_size_um)
+            tifffile.imwrite(path, frames, imagej=True, metadata=meta, **kwargs)
+        elif path.suffix.lower() in VIDEO_SUFFIXES:
+            import imageio.v2 as iio
+
+            grey = _to_uint8(frames)
+            with iio.get_writer(
+                path, format="FFMPEG", fps=fps or 25.0, macro_block_size=1, quality=10
+            ) as writer:
+                for frame in grey:
+                    writer.append_data(frame)
+        elif path.suffix == "":
+            import imageio.v3 as iio
+
+            path.mkdir(parents=True, exist_ok=True)
+            digits = len(str(len(frames)))
+            for i, frame in enumerate(frames):
+                data = frame if frame.dtype != np.float32 else _to_uint8(frame[None])[0]
+                iio.imwrite(path / f"frame_{i:0{digits}d}.png", data)
+        else:
+            raise VideoReadError(
+                f"Cannot write '{path.suffix}': use .tif, .ome.tif, .mp4, .avi or a folder."
+            )
+    except VideoReadError:
+        raise
+    except Exception as exc:
+        raise VideoReadError(f"Could not write {path}: {exc}.") from None
+    return path
+
+
+def _to_uint8(frames: np.ndarray) -> np.ndarray:
+    if frames.dtype == np.uint8:
+        return frames
+    f = frames.astype(np.float32)
+    step = max(1, f.shape[0] // 20)
+    lo, hi = float(f.min()), float(np.percentile(f[::step], 99.99))
+    return np.clip((f - lo) / max(hi - lo, 1e-12) * 255.0 + 0.5, 0, 255).astype(np.uint8)

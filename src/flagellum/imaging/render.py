@@ -31,6 +31,7 @@ __all__ = [
     "head_frames_from_quaternions",
     "illumination",
     "render_video",
+    "resample_in_time",
 ]
 
 
@@ -410,3 +411,50 @@ def _add_disc(acc, particle: Debris, t, offset, px, mic, shape) -> None:
     acc.reshape(shape)[r_lo:r_hi, c_lo:c_hi] += particle.brightness * np.sqrt(
         np.clip(1 - q, 0, None)
     )
+
+
+def resample_in_time(
+    new_time: np.ndarray,
+    time: np.ndarray,
+    position: np.ndarray,
+    quaternion: np.ndarray | None = None,
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Positions (and orientations) at other times, for another camera frame rate.
+
+    Linear interpolation of the positions; normalised linear interpolation of the
+    quaternions (sign-aligned between neighbouring frames). Times outside
+    ``[time[0], time[-1]]`` are clipped to the ends.
+
+    Parameters
+    ----------
+    new_time : ndarray, shape (T',)
+    time : ndarray, shape (T,)
+        Increasing.
+    position : ndarray, shape (T, N, D)
+    quaternion : ndarray, shape (T, N, 4) or (T, 4), optional
+
+    Returns
+    -------
+    position : ndarray, shape (T', N, D)
+    quaternion : ndarray or None
+    """
+    time = np.asarray(time, dtype=float)
+    new_time = np.clip(np.asarray(new_time, dtype=float), time[0], time[-1])
+    j = np.clip(np.searchsorted(time, new_time, side="right") - 1, 0, max(time.size - 2, 0))
+    if time.size == 1:
+        return np.repeat(position[:1], new_time.size, axis=0), (
+            None if quaternion is None else np.repeat(quaternion[:1], new_time.size, axis=0)
+        )
+    w = ((new_time - time[j]) / (time[j + 1] - time[j]))[:, None, None]
+    pos = np.asarray(position, dtype=float)
+    out = (1 - w) * pos[j] + w * pos[j + 1]
+    q_out = None
+    if quaternion is not None:
+        q = np.asarray(quaternion, dtype=float)
+        q0, q1 = q[j], q[j + 1].copy()
+        flip = np.sum(q0 * q1, axis=-1) < 0
+        q1[flip] *= -1
+        ww = w if q.ndim == 3 else w[:, :, 0]
+        q_out = (1 - ww) * q0 + ww * q1
+        q_out /= np.linalg.norm(q_out, axis=-1, keepdims=True)
+    return out, q_out

@@ -54,6 +54,7 @@ FLAGS: dict[str, int] = {
 }
 
 _MAX_STORED_PIXELS = 3000
+_MAX_LOST = 5  # consecutive frames without the cell before searching afresh
 
 
 def describe_flags(flag: int) -> list[str]:
@@ -108,6 +109,18 @@ class TrackResult:
     source: str
     settings: TrackSettings
     info: dict = field(default_factory=dict)
+    _curvature: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def curvature(self) -> np.ndarray:
+        """Signed 2D curvature (T, P) in 1/µm at the points of ``position`` (NaN where
+        invalid), computed on first use by :func:`flagellum.imaging.measure.curvature_2d`
+        (the analysis module's spline fit)."""
+        if self._curvature is None:
+            from flagellum.imaging.measure import curvature_2d
+
+            self._curvature = curvature_2d(self.position)
+        return self._curvature
 
     @property
     def n_valid(self) -> int:
@@ -138,6 +151,9 @@ class TrackResult:
                     "long_name": "projected length of the extracted centreline"}),
                 "head_intensity": (("time",), self.head_intensity,
                     {"long_name": "mean intensity above background over the head disc"}),
+                "curvature": (("time", "point"), self.curvature, {"units": "1/um",
+                    "long_name": "signed 2D curvature at the points of position "
+                    "(counter-clockwise in x, y positive)"}),
                 "roi": (("time", "corner"), self.roi.astype(np.int32),
                     {"long_name": "searched region row0 row1 col0 col1 (pixels)"}),
             },
@@ -198,6 +214,7 @@ class _Frame:
     head: np.ndarray | None = None
     head_intensity: float = np.nan
     pixels: np.ndarray | None = None  # subsample of the object's pixels (row, col)
+    head_pixels: np.ndarray | None = None  # the object's pixels near the head centre
     bbox: tuple[int, int, int, int] | None = None  # row0, row1, col0, col1 (full frame)
     roi: tuple[int, int, int, int] = (0, 0, 0, 0)
 
@@ -293,14 +310,20 @@ def track_video(
 
     results: list[_Frame] = []
     prev: _Frame | None = None
+    n_lost = 0
     for i in range(n_frames):
         res = _track_frame(frames[i], background, prev, settings, sc, level, sigma, filt,
                            (height, width))  # fmt: skip
         results.append(res)
         if res.curve is not None and not (res.flag & (FLAGS["no_cell"] | FLAGS["lost"])):
             prev = res
-        elif res.flag & FLAGS["lost"] and res.curve is not None:
-            prev = res  # re-acquired elsewhere: follow the new object
+            n_lost = 0
+        else:
+            # Keep following the last good frame for a while; then start afresh (the
+            # head found again as the thick end, anywhere in the frame).
+            n_lost += 1
+            if n_lost >= _MAX_LOST:
+                prev = None
         if progress is not None and (i % 25 == 0 or i == n_frames - 1):
             progress(i + 1, n_frames)
     if all(r.curve is None for r in results):
@@ -361,15 +384,15 @@ def _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, fil
     prev_head = None
     if prev is not None:
         prev_head = prev.head - np.array([r0, c0])
-        pr = prev.pixels[:, 0] - r0
-        pc = prev.pixels[:, 1] - c0
-        inside = (pr >= 0) & (pr < labels.shape[0]) & (pc >= 0) & (pc < labels.shape[1])
-        hits = labels[pr[inside], pc[inside]]
-        counts = np.bincount(hits[hits > 0], minlength=n_labels + 1)
-        counts[areas < sel.min_area_px] = 0
-        if counts.max() > 0:
-            chosen = int(np.argmax(counts))
-        else:  # no overlap (fast motion): the object nearest to the previous head
+        # The object overlapping the previous head region (the head moves least), else
+        # the previous cell as a whole, else the object nearest to the previous head.
+        for pixels in (prev.head_pixels, prev.pixels):
+            counts = _overlap(labels, n_labels, pixels, (r0, c0))
+            counts[areas < sel.min_area_px] = 0
+            if counts.max() > 0:
+                chosen = int(np.argmax(counts))
+                break
+        else:
             chosen = _nearest_label(labels, areas, prev_head, sc.max_jump, sel.min_area_px)
         if chosen == 0:
             full = (0, shape[0], 0, shape[1])
@@ -450,6 +473,8 @@ def _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, fil
     rr, cc = np.nonzero(in_cell)
     if len(merged) > 1:
         bbox = (rr.min() + r0, rr.max() + 1 + r0, cc.min() + c0, cc.max() + 1 + c0)
+    near = (rr - head[0]) ** 2 + (cc - head[1]) ** 2 <= (2 * sc.head_radius) ** 2
+    head_pixels = np.stack([rr[near] + r0, cc[near] + c0], axis=1)
     if rr.size > _MAX_STORED_PIXELS:
         step = rr.size // _MAX_STORED_PIXELS + 1
         rr, cc = rr[::step], cc[::step]
@@ -460,6 +485,7 @@ def _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, fil
         head=head + offset,
         head_intensity=intensity,
         pixels=np.stack([rr + r0, cc + c0], axis=1),
+        head_pixels=head_pixels,
         bbox=bbox,
         roi=roi,
     )
@@ -526,6 +552,15 @@ class _shifted:
         r = np.clip(rows - self.origin[0], 0, self.arr.shape[0] - 1)
         c = np.clip(cols - self.origin[1], 0, self.arr.shape[1] - 1)
         return self.arr[r, c]
+
+
+def _overlap(labels, n_labels, pixels, origin) -> np.ndarray:
+    """Count, for each label, how many of ``pixels`` (full-frame row, col) it covers."""
+    pr = pixels[:, 0] - origin[0]
+    pc = pixels[:, 1] - origin[1]
+    inside = (pr >= 0) & (pr < labels.shape[0]) & (pc >= 0) & (pc < labels.shape[1])
+    hits = labels[pr[inside], pc[inside]]
+    return np.bincount(hits[hits > 0], minlength=n_labels + 1)
 
 
 def _nearest_label(labels, areas, point, max_dist, min_area) -> int:

@@ -1,0 +1,284 @@
+"""``flagellum track`` (video → centrelines) and ``flagellum render`` (trajectory → video)."""
+
+from __future__ import annotations
+
+import json
+import sys
+import warnings
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import typer
+
+from flagellum.cli import app
+from flagellum.cli._errors import fail
+
+
+def _channel(value: str | None):
+    if value is None or value == "mean":
+        return value
+    try:
+        return int(value)
+    except ValueError:
+        fail(f"--channel must be a channel number or 'mean', not {value!r}.")
+
+
+def _show_warnings(caught) -> None:
+    from flagellum.imaging import ImagingWarning
+
+    for w in caught:
+        if not issubclass(w.category, ImagingWarning):
+            continue
+        typer.echo(f"warning: {' '.join(str(w.message).split())}", err=True)
+
+
+def _progress(label: str):
+    """A rich progress bar on a terminal (stderr); ``(None, None)`` when not a terminal."""
+    if not sys.stderr.isatty():
+        return None, None
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn
+
+    progress = Progress(
+        TextColumn(f"[bold]{label}"), BarColumn(), MofNCompleteColumn(), TextColumn("frames"),
+        console=Console(stderr=True), transient=True,
+    )  # fmt: skip
+    task = progress.add_task(label, total=None)
+
+    def update(done: int, total: int) -> None:
+        progress.update(task, completed=done, total=total)
+
+    return progress, update
+
+
+@app.command()
+def track(
+    video: Annotated[
+        Path,
+        typer.Argument(help="TIFF/OME-TIFF stack, AVI/MP4 video, image, or folder of images."),
+    ],
+    output: Annotated[
+        Path | None,
+        typer.Option("--output", "-o", help="Trajectory file to write (default: VIDEO.nc)."),
+    ] = None,
+    pixel_size: Annotated[
+        float | None,
+        typer.Option("--pixel-size", help="Pixel size in µm (overrides the file's metadata)."),
+    ] = None,
+    fps: Annotated[
+        float | None,
+        typer.Option("--fps", help="Frame rate in Hz, used when the file has no timestamps."),
+    ] = None,
+    config: Annotated[
+        Path | None,
+        typer.Option("--config", "-c", help="TOML file overriding tracking parameters."),
+    ] = None,
+    overlay: Annotated[
+        Path | None,
+        typer.Option("--overlay", help="Also write an overlay: .png (grid) or .mp4/.avi/.gif."),
+    ] = None,
+    channel: Annotated[
+        str | None,
+        typer.Option("--channel", help="For colour stacks: a channel number, or 'mean'."),
+    ] = None,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print the summary as JSON on stdout.")
+    ] = False,
+) -> None:
+    """Extract the flagellum's centreline in every frame of a microscope video.
+
+    Writes the centrelines in the trajectory format (positions in µm, x = column ×
+    pixel size, y = row × pixel size, the first point at the head centre; time in
+    seconds) with per-frame quality flags, so that `flagellum analyze` and
+    `flagellum plot` work on it unchanged.
+    """
+    from flagellum.imaging import ImagingError, read_video, track_video, write_track
+    from flagellum.imaging.measure import detect_roll
+    from flagellum.imaging.settings import load_settings
+
+    out = output if output is not None else video.with_suffix(".nc")
+    if video.is_dir() and output is None:
+        out = video.parent / f"{video.name}.nc"
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            settings = load_settings(config)
+            vid = read_video(video, fps=fps, pixel_size_um=pixel_size, channel=_channel(channel))
+            bar, update = _progress("track")
+            if bar is not None:
+                with bar:
+                    result = track_video(vid, settings, progress=update)
+            else:
+                result = track_video(vid, settings)
+            write_track(result, out)
+            if overlay is not None:
+                from flagellum.imaging.overlay import write_overlay
+
+                write_overlay(vid, result, overlay)
+        except ImagingError as exc:
+            _show_warnings(caught)
+            fail(str(exc))
+        except MemoryError:
+            fail(f"{video}: not enough memory to load the video; crop or split it first.")
+    _show_warnings(caught)
+    rs = settings.roll
+    roll = detect_roll(
+        result.time,
+        np.where(result.valid, result.head_intensity, np.nan),
+        np.where(result.valid, result.arclength, np.nan),
+        head_threshold=rs.head_threshold,
+        length_threshold=rs.length_threshold,
+    )
+    summary = {
+        "video": str(video),
+        "output": str(out),
+        "frames": int(result.valid.size),
+        "valid_frames": result.n_valid,
+        "flags": {k: v for k, v in result.flag_counts().items() if v},
+        "pixel_size_um": result.pixel_size_um,
+        "fps": result.fps,
+        "time_source": vid.time_source,
+        "common_length_um": result.common_length_um,
+        "background": result.info.get("background"),
+        "roll": roll.to_dict(),
+    }
+    if overlay is not None:
+        summary["overlay"] = str(overlay)
+    if as_json:
+        typer.echo(json.dumps(summary, indent=2, default=float))
+        return
+    flags = ", ".join(f"{k} {v}" for k, v in summary["flags"].items()) or "none"
+    lengths = result.arclength[result.valid]
+    typer.echo(f"{out}: {result.n_valid} of {result.valid.size} frames valid (flags: {flags})")
+    typer.echo(
+        f"  pixel {result.pixel_size_um:.4g} µm, {result.fps:.4g} frames/s "
+        f"(times from {vid.time_source}); background: {summary['background']}"
+    )
+    if lengths.size:
+        typer.echo(
+            f"  projected length {lengths.min():.1f}-{lengths.max():.1f} µm; centrelines "
+            f"truncated at {result.common_length_um:.1f} µm"
+        )
+    typer.echo(
+        f"  rolling: {'yes' if roll.rolling else 'no'} (head intensity varies "
+        f"{roll.head_modulation:.0%}, projected length {roll.length_modulation:.0%}; "
+        f"evidence: {roll.evidence})"
+    )
+    if overlay is not None:
+        typer.echo(f"  overlay: {overlay}")
+
+
+_VIEWS = {
+    "xy": np.eye(3),
+    "xz": np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]]),
+    "yz": np.array([[0, 1.0, 0], [0, 0, 1.0], [1.0, 0, 0]]),
+}
+
+
+@app.command()
+def render(
+    trajectory: Annotated[Path, typer.Argument(help="Trajectory file (simulation or tracker).")],
+    output: Annotated[
+        Path,
+        typer.Option("--output", "-o", help="Video to write: .tif, .ome.tif, .mp4, .avi."),
+    ],
+    pixel_size: Annotated[float, typer.Option("--pixel-size", help="µm per pixel.")] = 0.5,
+    fps: Annotated[
+        float | None,
+        typer.Option("--fps", help="Camera frame rate in Hz (default: one frame per saved frame)."),
+    ] = None,
+    length_scale: Annotated[
+        float | None,
+        typer.Option(
+            "--length-scale",
+            help="µm per length unit of the file (default: the "
+            "filament is made 50 µm long, or 1 for files in µm).",
+        ),
+    ] = None,
+    time_scale: Annotated[
+        float | None,
+        typer.Option(
+            "--time-scale",
+            help="Seconds per time unit of the file (default: the "
+            "driving frequency becomes 20 Hz, or 1 for files in s).",
+        ),
+    ] = None,
+    shape: Annotated[str, typer.Option("--shape", help="Frame size ROWSxCOLS.")] = "256x256",
+    view: Annotated[
+        str, typer.Option("--view", help="Focal plane: xy (looking along z), xz or yz.")
+    ] = "xy",
+    noise: Annotated[float, typer.Option("--noise", help="Camera read noise σ.")] = 3.0,
+    photons: Annotated[
+        float | None, typer.Option("--photons", help="Photons per intensity unit (shot noise).")
+    ] = None,
+    background: Annotated[float, typer.Option("--background", help="Background level.")] = 20.0,
+    psf: Annotated[float, typer.Option("--psf", help="PSF σ in µm.")] = 0.35,
+    head: Annotated[bool, typer.Option("--head/--no-head", help="Draw a head at point 0.")] = True,
+    flash: Annotated[
+        float, typer.Option("--flash", help="Extra brightness of an edge-on head.")
+    ] = 1.0,
+    dtype: Annotated[str, typer.Option("--dtype", help="uint8, uint16 or float32.")] = "uint16",
+    seed: Annotated[int, typer.Option("--seed", help="Noise seed.")] = 0,
+) -> None:
+    """Render a trajectory as the dark-field video a microscope would record of it."""
+    from flagellum.imaging import ImagingError, Microscope, render_video
+    from flagellum.imaging.io import write_video
+    from flagellum.imaging.render import resample_in_time
+
+    try:
+        from flagellum.analysis import TrajectoryError, read_trajectory
+    except ImportError:  # pragma: no cover - the analysis module ships with the package
+        fail("flagellum.analysis is needed to read trajectory files.")
+    if view not in _VIEWS:
+        fail(f"--view must be one of {', '.join(_VIEWS)}, not {view!r}.")
+    try:
+        rows, cols = (int(v) for v in shape.lower().split("x"))
+    except ValueError:
+        fail(f"--shape must look like 256x256, not {shape!r}.")
+    try:
+        traj = read_trajectory(trajectory)
+    except TrajectoryError as exc:
+        fail(str(exc))
+    attrs = traj.attrs
+    units_um = str(attrs.get("length_units", "")).lower() in ("um", "µm", "micron")
+    if length_scale is None:
+        if units_um:
+            length_scale = 1.0
+        else:
+            span = np.linalg.norm(np.diff(traj.position[0], axis=0), axis=1).sum()
+            length_scale = 50.0 / span if span > 0 else 1.0
+            typer.echo(f"note: length scale {length_scale:.4g} µm per unit (filament made "
+                       f"50 µm long); pass --length-scale to choose.", err=True)  # fmt: skip
+    if time_scale is None:
+        omega = traj.drive_frequency()
+        if str(attrs.get("time_units", "")).lower() == "s" or omega is None:
+            time_scale = 1.0
+        else:
+            time_scale = (omega / (2 * np.pi)) / 20.0
+            typer.echo(f"note: time scale {time_scale:.4g} s per unit (driving at 20 Hz); "
+                       f"pass --time-scale to choose.", err=True)  # fmt: skip
+    t_s = (traj.time - traj.time[0]) * time_scale
+    pos = traj.position * length_scale
+    quat = traj.quaternion
+    if fps is not None:
+        if not fps > 0:
+            fail("--fps must be positive.")
+        n = int(np.floor(t_s[-1] * fps + 1e-9)) + 1
+        new_t = np.arange(n) / fps
+        pos, quat = resample_in_time(new_t, t_s, pos, quat)
+        t_s = new_t
+    mic = Microscope(
+        shape=(rows, cols), pixel_size_um=pixel_size, psf_sigma_um=psf, read_noise=noise,
+        photons_per_unit=photons, background=background, dtype=dtype, seed=seed,
+        head_flash=flash, head_semi_axes_um=Microscope().head_semi_axes_um if head else None,
+    )  # fmt: skip
+    try:
+        rendered = render_video(pos, t_s, mic, quaternion=quat, view=_VIEWS[view])
+        write_video(rendered.video, output)
+    except ImagingError as exc:
+        fail(str(exc))
+    typer.echo(
+        f"{output}: {rendered.video.n_frames} frames of {rows}x{cols} pixels, "
+        f"{pixel_size:g} µm/pixel, {rendered.video.fps or 0:.4g} frames/s"
+    )
