@@ -168,6 +168,26 @@ def _joint_frame(qa: np.ndarray, qb: np.ndarray, qmid: np.ndarray, strain: np.nd
     strain[2] = f * (m0 * d3 + d0 * m3 + m1 * d2 - m2 * d1)
 
 
+@numba.njit(cache=True, inline="always")
+def joint_moment(qa: np.ndarray, qb: np.ndarray, active: np.ndarray, spacing: float,
+                 bending_stiffness: float, twist_stiffness: float, out: np.ndarray) -> None:
+    """Lab-frame moment ``M = Σ_j (K_j Ω_j + M^a_j) d_j(q_mid)`` (3,) of one joint.
+
+    ``qa``, ``qb`` (4,) are the orientations of the segments on either side and
+    ``active`` (3,) the active moment components along the joint's ``(d1, d2, d3)``.
+    """
+    qmid = np.empty(4)
+    strain = np.empty(3)
+    rmid = np.empty((3, 3))
+    _joint_frame(qa, qb, qmid, strain, spacing)
+    rotation_matrix(qmid, rmid)
+    m1 = twist_stiffness * strain[0] + active[0]
+    m2 = bending_stiffness * strain[1] + active[1]
+    m3 = bending_stiffness * strain[2] + active[2]
+    for k in range(3):
+        out[k] = rmid[k, 0] * m1 + rmid[k, 1] * m2 + rmid[k, 2] * m3
+
+
 @numba.njit(cache=True)
 def joint_strains(quaternions: np.ndarray, spacing: float) -> np.ndarray:
     """Material strains ``(Ω1, Ω2, Ω3)`` of every joint.

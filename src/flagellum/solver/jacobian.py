@@ -14,8 +14,9 @@ chosen matrix ``M₀``:
   appendix 10.3, where ``2Δt/3 · 1/(6πμa) = Δt/(9πμa)``), or the RFT drag.
 
 The constraint-force columns are computed exactly (the residual is linear in
-``λ``); the ``r₁`` and ``u`` columns by forward differences of the frozen
-residual. The matrix is LU-factorised once; Broyden's rank-one corrections are
+``λ``); the ``r₁`` and ``u`` columns from local differences of the one frame
+each ``u_i`` moves (steric forces, which act only at self-contact, are left
+out of the approximation). The matrix is LU-factorised once; Broyden's rank-one corrections are
 kept as vectors on top of the factorisation (:class:`InverseJacobian`), so each
 iteration costs one triangular solve pair and ``O(k n)`` for ``k`` corrections.
 Where Broyden stops depends only on the residual and the tolerance, never on
@@ -28,7 +29,8 @@ import numba
 import numpy as np
 from scipy.linalg import lapack
 
-from flagellum.rotations import dexp_inv
+from flagellum.rod.kirchhoff import joint_moment
+from flagellum.rotations import dexp_inv, exp_map, quat_mul, rotation_matrix
 from flagellum.solver.residual import StepResidual
 
 
@@ -102,6 +104,140 @@ def _constraint_columns(mobility: np.ndarray, frames: np.ndarray, unknowns: np.n
                     jac[3 * n + 3 * i + q, col] = -bh * g[q]
 
 
+@numba.njit(cache=True)
+def _configuration_columns(
+    mobility: np.ndarray,
+    unknowns: np.ndarray,
+    old_quaternions: np.ndarray,
+    quaternions: np.ndarray,
+    frames: np.ndarray,
+    constraint_forces: np.ndarray,
+    active_moments: np.ndarray,
+    velocities: np.ndarray,
+    spacing: float,
+    bending_stiffness: float,
+    twist_stiffness: float,
+    bh: float,
+    jac: np.ndarray,
+) -> None:
+    """``∂f/∂r₁`` and ``∂f/∂u`` columns for a frozen mobility, steric forces left out.
+
+    Each orientation increment ``u_i`` moves only segment ``i``'s frame: the
+    robot-arm positions downstream of it, the moments of its two joints and the
+    constraint torques on it. Those changes are differenced (step 1e-7) locally,
+    mapped through the frozen mobility, and assembled with the exact dependence
+    of the residual on ``u_i`` itself (the identity and ``dexp⁻¹_u``).
+    """
+    n = frames.shape[0]
+    size = 6 * n
+    half = 0.5 * spacing
+    eps = 1e-7
+    e = np.empty(4)
+    qn = np.empty(4)
+    rn = np.empty((3, 3))
+    up = np.empty(3)
+    u = np.empty(3)
+    om = np.empty(3)
+    g0 = np.empty(3)
+    g1 = np.empty(3)
+    w = np.empty(size)
+    dtorque = np.zeros((3, 3))  # torque changes on segments i-1, i, i+1
+    m_old = np.empty(3)
+    m_new = np.empty(3)
+    for c in range(3 + 3 * n):
+        for r in range(size):
+            jac[r, c] = 0.0
+    # r₁ columns: every robot-arm position moves with r₁
+    for k in range(3):
+        for p in range(n):
+            jac[3 * p + k, k] = 1.0
+    for i in range(n):
+        for k in range(3):
+            col = 3 + 3 * i + k
+            for q in range(3):
+                up[q] = unknowns[3 + 3 * i + q]
+            up[k] += eps
+            exp_map(up, e)
+            quat_mul(e, old_quaternions[i], qn)
+            rotation_matrix(qn, rn)
+            dtorque[:, :] = 0.0
+            # joints i-1 (segments i-1, i) and i (segments i, i+1)
+            if i > 0:
+                joint_moment(quaternions[i - 1], quaternions[i], active_moments[i - 1], spacing,
+                             bending_stiffness, twist_stiffness, m_old)
+                joint_moment(quaternions[i - 1], qn, active_moments[i - 1], spacing,
+                             bending_stiffness, twist_stiffness, m_new)
+                for q in range(3):
+                    dm = (m_new[q] - m_old[q]) / eps
+                    dtorque[0, q] += dm
+                    dtorque[1, q] -= dm
+            if i < n - 1:
+                joint_moment(quaternions[i], quaternions[i + 1], active_moments[i], spacing,
+                             bending_stiffness, twist_stiffness, m_old)
+                joint_moment(qn, quaternions[i + 1], active_moments[i], spacing,
+                             bending_stiffness, twist_stiffness, m_new)
+                for q in range(3):
+                    dm = (m_new[q] - m_old[q]) / eps
+                    dtorque[1, q] += dm
+                    dtorque[2, q] -= dm
+            # constraint torques on segment i: -(ΔL/2) t_i × (λ_{i-1} + λ_i)
+            lx = 0.0
+            ly = 0.0
+            lz = 0.0
+            if i > 0:
+                lx += constraint_forces[i - 1, 0]
+                ly += constraint_forces[i - 1, 1]
+                lz += constraint_forces[i - 1, 2]
+            if i < n - 1:
+                lx += constraint_forces[i, 0]
+                ly += constraint_forces[i, 1]
+                lz += constraint_forces[i, 2]
+            dt0 = (rn[0, 0] - frames[i, 0, 0]) / eps
+            dt1 = (rn[1, 0] - frames[i, 1, 0]) / eps
+            dt2 = (rn[2, 0] - frames[i, 2, 0]) / eps
+            dtorque[1, 0] -= half * (dt1 * lz - dt2 * ly)
+            dtorque[1, 1] -= half * (dt2 * lx - dt0 * lz)
+            dtorque[1, 2] -= half * (dt0 * ly - dt1 * lx)
+            # w = M ΔFT
+            for r in range(size):
+                acc = 0.0
+                for a in range(3):
+                    seg = i - 1 + a
+                    if seg < 0 or seg >= n:
+                        continue
+                    base = 6 * seg + 3
+                    acc += (mobility[r, base] * dtorque[a, 0] + mobility[r, base + 1]
+                            * dtorque[a, 1] + mobility[r, base + 2] * dtorque[a, 2])
+                w[r] = acc
+            # position rows: robot arm, then - βh v
+            for p in range(n):
+                if p < i:
+                    mult = 0.0
+                elif p == i:
+                    mult = 1.0 if i > 0 else 0.0
+                else:
+                    mult = 2.0 if i > 0 else 1.0
+                jac[3 * p, col] = mult * half * dt0 - bh * w[6 * p]
+                jac[3 * p + 1, col] = mult * half * dt1 - bh * w[6 * p + 1]
+                jac[3 * p + 2, col] = mult * half * dt2 - bh * w[6 * p + 2]
+            # orientation rows: - βh dexp⁻¹_{u_s}(Δω_s), plus the own-u terms of segment i
+            for s in range(n):
+                for q in range(3):
+                    u[q] = unknowns[3 + 3 * s + q]
+                    om[q] = w[6 * s + 3 + q]
+                dexp_inv(u, om, g0)
+                for q in range(3):
+                    jac[3 * n + 3 * s + q, col] = -bh * g0[q]
+            for q in range(3):
+                u[q] = unknowns[3 + 3 * i + q]
+                om[q] = velocities[6 * i + 3 + q]
+            dexp_inv(u, om, g0)
+            dexp_inv(up, om, g1)
+            for q in range(3):
+                jac[3 * n + 3 * i + q, col] -= bh * (g1[q] - g0[q]) / eps
+            jac[3 * n + 3 * i + k, col] += 1.0
+
+
 def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
                          mobility: np.ndarray) -> np.ndarray:
     """Jacobian (6N, 6N) of ``residual`` at ``unknowns`` with the mobility frozen at ``mobility``.
@@ -109,8 +245,8 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
     Parameters
     ----------
     residual : StepResidual
-        A residual prepared with the step's history and driving; its hydrodynamics
-        must be a :class:`FrozenMobility` holding ``mobility``.
+        A residual prepared with the step's history and driving (its
+        hydrodynamics is not used: ``mobility`` replaces it).
     unknowns : ndarray, shape (6N,)
         Where to linearise.
     mobility : ndarray, shape (6N, 6N)
@@ -120,22 +256,21 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
     -------
     ndarray, shape (6N, 6N)
     """
-    n = residual.rod.segments
     x = np.array(unknowns, dtype=float)
     size = x.size
     jac = np.empty((size, size))
-    f0 = residual(x).copy()
-    frames = residual.frames.copy()
-    buf = np.empty(size)
-    for i in range(3 + 3 * n):
-        step = 1e-7 * max(1.0, abs(x[i]))
-        xi = x[i]
-        x[i] = xi + step
-        residual(x, out=buf)
-        jac[:, i] = (buf - f0) / step
-        x[i] = xi
+    residual.configure(x)
+    velocities = mobility @ residual.force_torque.reshape(-1)
+    rod = residual.rod
     c = residual.coefficients
-    _constraint_columns(mobility, frames, x, c.beta * c.step, residual.rod.spacing, jac)
+    bh = c.beta * c.step
+    n = rod.segments
+    _configuration_columns(
+        mobility, x, residual.old_quaternions, residual.quaternions, residual.frames,
+        x[3 + 3 * n:].reshape(n - 1, 3), residual.active_moments, velocities, rod.spacing,
+        rod.bending_stiffness, rod.twist_stiffness, bh, jac,
+    )
+    _constraint_columns(mobility, residual.frames, x, bh, rod.spacing, jac)
     return jac
 
 

@@ -52,6 +52,8 @@ class RodState:
         Increments of the (sub-)step before that.
     constraint_forces : ndarray, shape (N - 1, 3)
         Joint forces ``λ`` of the last (sub-)step.
+    previous_constraint_forces : ndarray, shape (N - 1, 3)
+        Joint forces of the (sub-)step before that.
     last_step : float
         Size of the last (sub-)step; 0 before the first (the next is then backward Euler).
     previous_step : float
@@ -66,6 +68,7 @@ class RodState:
     increments: np.ndarray
     previous_increments: np.ndarray
     constraint_forces: np.ndarray
+    previous_constraint_forces: np.ndarray
     last_step: float = 0.0
     previous_step: float = 0.0
 
@@ -76,6 +79,7 @@ class RodState:
         "increments",
         "previous_increments",
         "constraint_forces",
+        "previous_constraint_forces",
     )
 
     @classmethod
@@ -91,6 +95,7 @@ class RodState:
             increments=np.zeros((n, 3)),
             previous_increments=np.zeros((n, 3)),
             constraint_forces=np.zeros((n - 1, 3)),
+            previous_constraint_forces=np.zeros((n - 1, 3)),
         )
 
     def copy(self) -> RodState:
@@ -224,13 +229,20 @@ class Stepper:
 
     # -- stepping -------------------------------------------------------------
     def _guess(self, state: RodState, coefficients: StepCoefficients) -> np.ndarray:
+        """Linear extrapolation of ``r₁``, ``u`` and ``λ`` from the last two steps.
+
+        (The reference extrapolates ``r₁`` and ``u`` the same way and keeps ``λ``; the
+        guess changes the iterations, not the converged step.)
+        """
         n = self.rod.segments
         x = np.empty(6 * n)
+        lam = state.constraint_forces
         if state.last_step > 0.0:
             rho = coefficients.step / state.last_step
             r1 = state.positions[0] + rho * (state.positions[0] - state.previous_positions[0])
             if state.previous_step > 0.0:
                 u = rho * (2.0 * state.increments - state.previous_increments)
+                lam = lam + rho * (lam - state.previous_constraint_forces)
             else:
                 u = rho * 2.0 * state.increments
         else:
@@ -238,7 +250,7 @@ class Stepper:
             u = np.zeros((n, 3))
         x[:3] = r1
         x[3 : 3 + 3 * n] = u.reshape(-1)
-        x[3 + 3 * n :] = state.constraint_forces.reshape(-1)
+        x[3 + 3 * n :] = lam.reshape(-1)
         return x
 
     def _attempt(self, state: RodState, step: float, report: StepReport) -> RodState | None:
@@ -289,6 +301,7 @@ class Stepper:
             increments=x[3 : 3 + 3 * n].reshape(n, 3).copy(),
             previous_increments=state.increments.copy(),
             constraint_forces=x[3 + 3 * n :].reshape(n - 1, 3).copy(),
+            previous_constraint_forces=state.constraint_forces.copy(),
             last_step=step,
             previous_step=state.last_step,
         )
