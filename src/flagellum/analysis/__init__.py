@@ -22,12 +22,10 @@ from flagellum.analysis.io import (
     read_trajectory,
     write_trajectory,
 )
-from flagellum.analysis.pod import POD, pod
 from flagellum.analysis.report import Analysis, analyze, compute
 
 __all__ = [
     "LABELS",
-    "POD",
     "Analysis",
     "Classification",
     "Criteria",
@@ -37,7 +35,6 @@ __all__ = [
     "classify",
     "compute",
     "from_array",
-    "pod",
     "read_trajectory",
     "write_trajectory",
 ]

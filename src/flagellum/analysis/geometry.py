@@ -237,10 +237,10 @@ def estimate_noise(
     hat = v @ np.linalg.pinv(v)  # (T, W, w, w)
     xw = x[:, idx, :]  # (T, W, w, D)
     res = xw - hat @ xw
-    dof = window - degree - 1
-    var = np.sum(res**2, axis=(-2,)) / dof  # (T, W, D)
+    dof = (window - degree - 1) * d  # residuals summed over components: rotation invariant
+    var = np.sum(res**2, axis=(-2, -1)) / dof  # (T, W)
     median_chi2 = float(chi2.median(dof))
-    per_frame = np.median(var.reshape(t, -1), axis=1) * dof / median_chi2
+    per_frame = np.median(var, axis=1) * dof / median_chi2
     return float(np.sqrt(max(np.median(per_frame), 0.0)))
 
 

@@ -249,7 +249,8 @@ def _read_xarray(path: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
         ds = xr.open_dataset(path, decode_times=False, mask_and_scale=False)
     except Exception as exc:  # any reader failure is reported the same way
         raise TrajectoryError(
-            f"{path} is not a NetCDF or HDF5 file that can be read ({exc})."
+            f"{path} is not a NetCDF or HDF5 file that can be read (neither HDF5/NetCDF-4 "
+            f"nor NetCDF-3: {type(exc).__name__})."
         ) from exc
     with ds:
         names = set(ds.variables)

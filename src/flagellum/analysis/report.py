@@ -183,6 +183,30 @@ def _beat_frequency(time: np.ndarray, result: POD, squared: bool = False) -> flo
     return spec.peak_frequency(f, p, fmin=1.0 / duration)
 
 
+def _amplitude_change(time: np.ndarray, fluct: np.ndarray, f_beat: float | None) -> float:
+    """Relative change of the beat amplitude over the record (0 for a stationary beat).
+
+    The larger of (a) the difference of the RMS fluctuation between the two halves
+    of the record and (b) the change over the record of a least-squares line
+    through the RMS fluctuation of each beat, both relative to the mean RMS. A
+    periodic modulation (sub-harmonics, rocking) leaves both near 0; a transient
+    (beat still growing or decaying) does not.
+    """
+    half = time.size // 2
+    rms1 = np.sqrt(np.mean(fluct[:half] ** 2))
+    rms2 = np.sqrt(np.mean(fluct[half:] ** 2))
+    change = abs(rms2 - rms1) / max(0.5 * (rms1 + rms2), 1e-300)
+    if f_beat:
+        idx = np.floor((time - time[0]) * f_beat).astype(int)
+        n = int(idx.max())  # whole beats only
+        if n >= 3:
+            rms = np.array([np.sqrt(np.mean(fluct[idx == k] ** 2)) for k in range(n)])
+            k = np.arange(n) - 0.5 * (n - 1)
+            slope = float(k @ (rms - rms.mean()) / (k @ k))
+            change = max(change, abs(slope) * n / max(rms.mean(), 1e-300))
+    return float(change)
+
+
 def _finite(x: Any) -> Any:
     if x is None:
         return None
@@ -427,9 +451,7 @@ def compute(
     best_r = valid_rep[best_m] if best_m is not None else None
     period_cycles = next((m for m, r in valid_rep.items() if r >= crit.repeat_min), None)
     half = t.size // 2
-    rms1 = np.sqrt(np.mean(fluct[:half] ** 2))
-    rms2 = np.sqrt(np.mean(fluct[half:] ** 2))
-    amp_change = float(abs(rms2 - rms1) / max(0.5 * (rms1 + rms2), 1e-300))
+    amp_change = _amplitude_change(t, fluct, f_beat)
     flat_med = flat_change = None
     if plane is not None:
         fl = plane.flatness

@@ -17,7 +17,8 @@ be written with :func:`write_trajectory` and read back by ``flagellum analyze``.
 
 Available waveforms: :func:`planar_wave`, :func:`rolling_planar_wave`,
 :func:`helical_wave`, :func:`quasi_planar_wave`, :func:`complex_wave`,
-:func:`rigid_helix`; :func:`project_2d` makes a microscope view of any of them.
+:func:`rigid_helix`, and :func:`custom_wave` for any ``Omega(s, t)``;
+:func:`project_2d` makes a microscope view of any of them.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from flagellum.analysis.io import Trajectory, write_trajectory
 
 __all__ = [
     "complex_wave",
+    "custom_wave",
     "helical_wave",
     "integrate_frames",
     "planar_wave",
@@ -485,6 +487,64 @@ def quasi_planar_wave(
         drive_frequency=omega,
         period=period,
         roll_angle=lambda t: rock * np.sin(slow * t),
+        swim_speed=swim_speed,
+        height=height,
+        rotation=rotation,
+        translation=translation,
+        time_offset=time_offset,
+        noise=noise,
+        uneven=uneven,
+        seed=seed,
+    )
+
+
+@_doc
+def custom_wave(
+    curvature: OmegaFn,
+    *,
+    n_points: int = 50,
+    length: float = 1.0,
+    n_cycles: float = 12,
+    frames_per_beat: int = 32,
+    omega: float | None = 2 * np.pi,
+    period: float | None = None,
+    roll: Callable[[np.ndarray], np.ndarray] | None = None,
+    swim_speed: float = 0.05,
+    height: float | tuple[float, float, float] | None = None,
+    rotation: np.ndarray | None = None,
+    translation: np.ndarray | None = None,
+    time_offset: float = 0.0,
+    noise: float = 0.0,
+    uneven: float = 0.0,
+    seed: int | None = 0,
+) -> Trajectory:
+    """Any waveform given by its body-frame curvature vector ``Omega(s, t)``.
+
+    Parameters
+    ----------
+    curvature : callable
+        ``curvature(s, t)`` with broadcastable arrays s (1, M) and t (T, 1)
+        returning ``(Omega1, Omega2, Omega3)`` of shape (T, M, 3), inverse length.
+    period : float, optional
+        Time unit of ``n_cycles`` and ``frames_per_beat`` (default ``2 pi / omega``).
+    roll : callable, optional
+        ``roll(t)``: roll angle (radians) of the whole filament about +x.
+    {common}
+        With ``omega=None`` no driving frequency is written (``drive_frequency = 0``).
+    """
+    if period is None:
+        if omega is None:
+            raise ValueError("give omega or period")
+        period = 2 * np.pi / omega
+    return _build(
+        curvature,
+        n_points=n_points,
+        length=length,
+        n_cycles=n_cycles,
+        frames_per_beat=frames_per_beat,
+        drive_frequency=omega,
+        period=period,
+        roll_angle=roll,
         swim_speed=swim_speed,
         height=height,
         rotation=rotation,

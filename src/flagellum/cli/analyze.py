@@ -27,6 +27,7 @@ DRIVE_HELP = (
 
 
 def _fail(message: str, code: int = 2) -> None:
+    message = " ".join(str(message).split())  # one paragraph
     typer.echo(f"flagellum: {message}", err=True)
     raise typer.Exit(code)
 
