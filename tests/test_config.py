@@ -344,7 +344,7 @@ def valid_configs(draw: st.DrawFn) -> dict:
     if draw(st.booleans()):
         d["solver"]["max_iterations"] = draw(st.integers(1, 10_000))
     driven = draw(st.booleans())
-    s = [draw(st.floats(0, 100)) for _ in range(3)]
+    s = [draw(st.one_of(st.just(0.0), st.floats(1e-3, 100))) for _ in range(3)]
     if driven and max(s) == 0:
         s[2] = 1.0
     if not driven:
@@ -434,3 +434,24 @@ def test_step_count_run() -> None:
     assert c.end_time == pytest.approx(6e-6)
     c = SimulationConfig(time={"steps": 30})
     assert c.end_time == pytest.approx(30 * c.reference_dt)
+
+
+def test_underflowing_driving_frequency_means_no_period():
+    """S so small that S⁴ underflows has no period: beats cannot be used."""
+    with pytest.raises(ConfigError, match=r"\[time\] steps is required"):
+        config_from_dict({"driving": {"S": [1e-234, 0.0, 0.0]}})
+    with pytest.raises(ConfigError, match="infinite driving frequency"):
+        config_from_dict({"driving": {"S": [0.0, 0.0, 1e100]}})
+
+
+def test_adaptive_keys():
+    cfg = config_from_dict({"time": {"adaptive": True, "beat_cycles": 2,
+                                     "error_tolerance": 1e-5}, "output": {"per_beat": 10}})
+    assert cfg.time.adaptive and cfg.time.error_tolerance == 1e-5
+    assert config_from_toml(cfg.to_toml()) == cfg
+    with pytest.raises(ConfigError, match=r"\[time\] adaptive"):
+        config_from_dict({"time": {"adaptive": True}})
+    with pytest.raises(ConfigError, match=r"\[time\] adaptive"):
+        config_from_dict({"time": {"adaptive": "yes"}, "output": {"per_beat": 10}})
+    with pytest.raises(ConfigError, match=r"\[time\] steps"):
+        config_from_dict({"time": {"adaptive": True, "steps": 10}, "output": {"per_beat": 10}})

@@ -55,6 +55,11 @@ beat). The key names below are a public contract.
         fastest driving component. Giving both is an error. When neither is
         given the run is ``beat_cycles = 1``; without a driving period
         ``steps`` is required.
+    ``adaptive`` (bool, default false) and ``error_tolerance`` (float > 0, default 1e-4)
+        Adaptive steps, chosen so that the estimated local error of every segment
+        position stays below ``error_tolerance · L``; ``dt``/``steps_per_beat`` set the
+        first step, frames come from ``[output] per_beat`` (required), and ``steps``
+        cannot be used (give ``beat_cycles``).
 
 ``[initial]``
     ``perturbation`` (float >= 0, default 1e-6)
@@ -413,6 +418,14 @@ def _norm_time(d: Mapping[str, Any]) -> dict[str, Any]:
         out["steps"] = _pos_int(s, "steps", d["steps"])
     if d.get("beat_cycles") is not None:
         out["beat_cycles"] = _pos_float(s, "beat_cycles", d["beat_cycles"])
+    if d.get("adaptive") is not None:
+        value = d["adaptive"]
+        if not isinstance(value, bool | np.bool_):
+            raise ConfigError(f"[time] adaptive = {_fmt(value)} must be true or false, not "
+                              f"{_type_name(value)}.", "[time] adaptive")
+        out["adaptive"] = bool(value)
+    if d.get("error_tolerance") is not None:
+        out["error_tolerance"] = _pos_float(s, "error_tolerance", d["error_tolerance"])
     return out
 
 
@@ -642,6 +655,12 @@ class TimeConfig(_Section):
         Run length in periods of the fastest driving component. When neither
         ``steps`` nor ``beat_cycles`` is given, :class:`SimulationConfig`
         resolves ``beat_cycles`` to :data:`DEFAULT_BEAT_CYCLES`.
+    adaptive : bool
+        Choose the steps by a local error estimate (the resolved ``dt`` or
+        ``steps_per_beat`` is then the first step); needs ``[output] per_beat``.
+    error_tolerance : float
+        Adaptive runs: allowed local error per step of any segment position,
+        relative to the filament length ``L``.
     """
 
     _section: ClassVar[str] = "time"
@@ -650,6 +669,8 @@ class TimeConfig(_Section):
     steps_per_beat: int | None = None
     steps: int | None = None
     beat_cycles: float | None = None
+    adaptive: bool = False
+    error_tolerance: float = 1e-4
 
 
 class InitialConfig(_Section):
@@ -814,9 +835,15 @@ class SimulationConfig(BaseModel):
                               f"radius = {_fmt(2.0 * fil.radius)}; the first segment must be "
                               f"at least one diameter above the wall at z = 0.", key)
 
-        if max(drv.S) == 0.0:
+        with np.errstate(over="ignore"):
+            omega = float(np.float64(max(drv.S)) ** 4 * fil.bending_stiffness / (
+                flu.viscosity * (fil.segments * fil.spacing) ** 4))
+        if not math.isfinite(omega):
+            raise ConfigError(f"[driving] S = {_fmt(drv.S)} gives an infinite driving frequency "
+                              "S⁴ K_B / (μ L⁴); use smaller values.", "[driving] S")
+        if omega == 0.0:
             why = ("there is no driving period because all components of [driving] S = "
-                   f"{_fmt(drv.S)} are zero")
+                   f"{_fmt(drv.S)} are zero (or so small that S⁴ K_B / (μ L⁴) is zero)")
             for s_name, k_name, v in (("time", "beat_cycles", tim.beat_cycles),
                                       ("time", "steps_per_beat", tim.steps_per_beat),
                                       ("output", "per_beat", out.per_beat)):
@@ -828,6 +855,14 @@ class SimulationConfig(BaseModel):
                                   f"be given in beats.", "[time] steps")
         elif tim.steps is None and tim.beat_cycles is None:
             tim = tim.model_copy(update={"beat_cycles": DEFAULT_BEAT_CYCLES})
+        if tim.adaptive:
+            if out.per_beat is None:
+                raise ConfigError("[time] adaptive = true needs [output] per_beat: an adaptive "
+                                  "run saves frames at fixed times, not every n-th step.",
+                                  "[time] adaptive")
+            if tim.steps is not None:
+                raise ConfigError("[time] adaptive = true cannot be used with [time] steps: "
+                                  "give the run length as [time] beat_cycles.", "[time] steps")
 
         if sol.max_iterations is None:
             sol = sol.model_copy(update={"max_iterations": 5 * fil.segments})
