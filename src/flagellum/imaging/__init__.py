@@ -17,7 +17,7 @@ from flagellum.imaging.render import (
     render_video,
 )
 from flagellum.imaging.settings import TrackSettings, load_settings
-from flagellum.imaging.synthetic import SyntheticBeat, travelling_wave
+from flagellum.imaging.synthetic import SyntheticBeat, synthetic_video, travelling_wave
 from flagellum.imaging.track import (
     FLAGS,
     TrackResult,
@@ -47,6 +47,7 @@ __all__ = [
     "read_track",
     "read_video",
     "render_video",
+    "synthetic_video",
     "track_video",
     "travelling_wave",
     "write_track",

@@ -45,15 +45,16 @@ class SkeletonPath:
         Length in pixels of the longest skeleton branch left off the path.
     n_pixels : int
         Pixels in the whole skeleton.
-    branches : list of (float, float)
-        Every branch left off the path: its length in pixels (from the path) and the
-        mean of ``image`` over its pixels (NaN without an image).
+    branches : list of (float, float, int)
+        Every branch left off the path: its length in pixels (from the path), the mean
+        of ``image`` over its pixels (NaN without an image) and the index in
+        ``points`` where it joins the path.
     """
 
     points: np.ndarray
     longest_spur: float
     n_pixels: int
-    branches: list[tuple[float, float]]
+    branches: list[tuple[float, float, int]]
 
 
 def skeleton_path(mask: np.ndarray, image: np.ndarray | None = None) -> SkeletonPath | None:
@@ -102,18 +103,21 @@ def skeleton_path(mask: np.ndarray, image: np.ndarray | None = None) -> Skeleton
     on_path = np.zeros(n, bool)
     on_path[path] = True
     off = finite & ~on_path
-    branches: list[tuple[float, float]] = []
+    branches: list[tuple[float, float, int]] = []
     spur = 0.0
     if off.any():
-        dist = dijkstra(graph, indices=path, min_only=True)
+        dist, _, nearest = dijkstra(graph, indices=path, min_only=True, return_predecessors=True)
         spur = float(np.max(dist[off]))
+        position_on_path = np.full(n, -1)
+        position_on_path[path] = np.arange(path.size)
         nodes = np.nonzero(off)[0]
         n_comp, comp = connected_components(graph[nodes][:, nodes], directed=False)
         values = image[rows[nodes], cols[nodes]] if image is not None else None
         for c in range(n_comp):
             sel = comp == c
             mean = float(values[sel].mean()) if values is not None else float("nan")
-            branches.append((float(dist[nodes[sel]].max()), mean))
+            far = nodes[sel][np.argmax(dist[nodes[sel]])]
+            branches.append((float(dist[far]), mean, int(position_on_path[nearest[far]])))
     points = np.stack([rows[path], cols[path]], axis=1).astype(float)
     return SkeletonPath(points, spur, n, branches)
 
@@ -240,16 +244,20 @@ def _spline(
     (C2) across the knots rather than piecewise linear.
     """
     total = u[-1]
-    n_inner = max(int(total / spacing) - 1, 0)
+    k = min(k, points.shape[0] - 1)
+    n_inner = max(min(int(total / spacing) - 1, points.shape[0] - k - 1), 0)
     while True:
         inner = np.linspace(0, total, n_inner + 2)[1:-1]
         knots = np.concatenate([[u[0]] * (k + 1), inner, [u[-1]] * (k + 1)])
         try:
             return make_lsq_spline(u, points, knots, k=k, w=weights)
         except (ValueError, np.linalg.LinAlgError):
-            # Too few points between knots (Schoenberg-Whitney): fewer knots.
+            # Too few points between knots (Schoenberg-Whitney): fewer knots, then a
+            # lower degree.
             if n_inner == 0:
-                return make_lsq_spline(u, points, knots, k=min(k, 3), w=weights)
+                if k <= 1:
+                    raise
+                k -= 1
             n_inner //= 2
 
 

@@ -1,6 +1,6 @@
 """From a raw frame to a mask of the flagellum (thesis §6.2, first steps).
 
-Background subtraction (temporal median of the video, and a white top-hat that removes
+Background subtraction (a low temporal percentile of the video, and a white top-hat that removes
 uneven illumination and anything wider than the head), noise removal (median then
 Gaussian filter), contrast normalisation (in units of the background noise, so that the
 thresholds need no tuning), hysteresis thresholding, and the choice of the flagellum
@@ -30,22 +30,29 @@ __all__ = [
 ]
 
 
-def temporal_background(frames: np.ndarray, n_samples: int = 64) -> np.ndarray:
-    """Per-pixel median of up to ``n_samples`` frames spread over the video.
+def temporal_background(
+    frames: np.ndarray, n_samples: int = 25, percentile: float = 10.0
+) -> np.ndarray:
+    """Per-pixel low percentile of up to ``n_samples`` frames spread over the video.
+
+    A low percentile rather than the median, so that a pixel that a slow cell covers
+    in up to 90 % of the frames still gets its true background; the small negative
+    bias this leaves (noise) is removed by the top-hat that follows.
 
     Parameters
     ----------
     frames : ndarray, shape (T, H, W)
     n_samples : int
+    percentile : float
 
     Returns
     -------
     ndarray, shape (H, W), float32
     """
-    index = np.unique(
-        np.linspace(0, frames.shape[0] - 1, min(n_samples, frames.shape[0])).astype(int)
-    )
-    return np.median(np.asarray(frames[index], dtype=np.float32), axis=0).astype(np.float32)
+    n = frames.shape[0]
+    index = np.unique(np.linspace(0, n - 1, min(n_samples, n)).astype(int))
+    stack = np.asarray(frames[index], dtype=np.float32)
+    return np.percentile(stack, percentile, axis=0).astype(np.float32)
 
 
 def enhance(
@@ -63,7 +70,7 @@ def enhance(
     image : ndarray, shape (h, w)
         Raw pixel values.
     background : ndarray, shape (h, w), optional
-        Subtracted first (e.g. the temporal median).
+        Subtracted first (e.g. the temporal background).
     median_size : int
         Side of the median filter, pixels (1: none).
     gaussian_sigma : float
@@ -138,7 +145,7 @@ def has_static_structure(
         peaks.append(float(np.percentile(e, 99.95)) - lv)
     frame_peak = float(np.median(peaks))
     bg_peak = float(np.percentile(bg, 99.95)) - level
-    return bg_peak > max(0.3 * frame_peak, 5 * sigma)
+    return bg_peak > max(0.15 * frame_peak, 5 * sigma)
 
 
 @dataclass

@@ -36,10 +36,13 @@ class BackgroundSettings(_Section):
 
     temporal: Literal["auto", "on", "off"] = Field(
         "auto",
-        description="Subtract the per-pixel temporal median of the video. 'auto' does so "
-        "unless part of the cell stays put (a tethered head would vanish).",
+        description="Subtract the per-pixel temporal background (10th percentile of "
+        "sampled frames). 'auto' does so unless part of the cell stays put (a tethered "
+        "head would vanish) or static debris is present.",
     )
-    temporal_frames: int = Field(25, ge=3, description="Frames sampled for the temporal median.")
+    temporal_frames: int = Field(
+        25, ge=3, description="Frames sampled for the temporal background."
+    )
     spatial_size_um: float = Field(
         12.0,
         ge=0,

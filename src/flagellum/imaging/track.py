@@ -281,7 +281,7 @@ def track_video(
     cfg_f = settings.filter
     filt = dict(median_size=cfg_f.median_size, gaussian_sigma=cfg_f.gaussian_sigma_px)
 
-    # Background: temporal median, unless part of the cell stays put.
+    # Background: temporal percentile, unless part of the cell stays put.
     background = None
     mode = settings.background.temporal
     sample_idx = np.unique(np.linspace(0, n_frames - 1, min(3, n_frames)).astype(int))
@@ -292,9 +292,9 @@ def track_video(
             background, samples, tophat_size=sc.tophat, gaussian_sigma=filt["gaussian_sigma"]
         ):
             background = None
-    used = "temporal median + top-hat" if background is not None else "top-hat only"
+    used = "temporal + top-hat" if background is not None else "top-hat only"
     if sc.tophat == 0:
-        used = "temporal median" if background is not None else "none"
+        used = "temporal" if background is not None else "none"
 
     # Noise level of the enhanced background (contrast normalisation).
     levels, sigmas, peaks = [], [], []
@@ -426,19 +426,13 @@ def _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, fil
     obj = np.pad(labels[sl] == chosen, pad)
     filled = ndimage.binary_fill_holes(obj)
     holes = filled & ~obj
-    if holes.any():
-        hole_labels, n_holes = ndimage.label(holes)
-        if np.bincount(hole_labels.ravel())[1:].max() >= settings.qc.min_hole_area_px:
-            flag |= FLAGS["crossing"]
     e_obj = np.pad(e[sl], pad, mode="edge")
     path = skeleton_path(filled, e_obj)
     if path is None or path.points.shape[0] < 4:
         return _Frame(flag=flag | FLAGS["no_cell"], roi=roi)
-    # A long side branch as bright as the flagellum is a second line (crossing, or an
-    # object attached); dim ones are noise on the outline.
     ridge = float(np.median(e_obj[path.points[:, 0].astype(int), path.points[:, 1].astype(int)]))
-    if any(length > sc.max_spur and value >= 0.5 * ridge for length, value in path.branches):
-        flag |= FLAGS["branched"]
+    if holes.any() and _encircled(holes, e_obj, ridge, settings.qc.min_hole_area_px):
+        flag |= FLAGS["crossing"]
     dist = ndimage.distance_transform_edt(filled)
     origin = np.array([br0 - pad, bc0 - pad], dtype=float)  # crop -> ROI coordinates
     points = path.points
@@ -450,6 +444,16 @@ def _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, fil
         previous_head=prev_head,
         max_jump=sc.max_jump,
     )
+    # A long side branch as bright as the flagellum is a second line (crossing, or an
+    # object attached); dim ones are noise on the outline, and forks inside the head
+    # are the skeleton of a blob.
+    s_path = arclength(points)
+    head_first = np.linalg.norm(ordered[0] - (points[0] + origin)) < 1e-9
+    for length, value, join in path.branches:
+        s_join = s_path[join] if head_first else s_path[-1] - s_path[join]
+        if length > sc.max_spur and value >= 0.5 * ridge and s_join > 1.5 * sc.head_window:
+            flag |= FLAGS["branched"]
+            break
     if not by_cont and ratio < settings.head.min_width_ratio:
         flag |= FLAGS["no_head"]
     if prev_head is not None and np.linalg.norm(head - prev_head) > sc.max_jump:
@@ -552,6 +556,25 @@ class _shifted:
         r = np.clip(rows - self.origin[0], 0, self.arr.shape[0] - 1)
         c = np.clip(cols - self.origin[1], 0, self.arr.shape[1] - 1)
         return self.arr[r, c]
+
+
+def _encircled(holes: np.ndarray, image: np.ndarray, ridge: float, min_area: int) -> bool:
+    """Whether a hole in the mask is enclosed by the flagellum itself (a crossing).
+
+    A hole counts when it has at least ``min_area`` pixels and the ring within 2 pixels
+    around it is bright (median above 0.35 of the flagellum's ridge): a loop of the
+    flagellum. Noise attached to the outline also encloses small holes, but dimly.
+    """
+    labels, n = ndimage.label(holes)
+    sizes = np.bincount(labels.ravel())
+    for k in np.nonzero(sizes >= min_area)[0]:
+        if k == 0:
+            continue
+        hole = labels == k
+        ring = ndimage.binary_dilation(hole, iterations=2) & ~hole
+        if np.median(image[ring]) >= 0.35 * ridge:
+            return True
+    return False
 
 
 def _overlap(labels, n_labels, pixels, origin) -> np.ndarray:
