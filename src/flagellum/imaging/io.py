@@ -22,6 +22,7 @@ Where the pixel size comes from: the ``pixel_size_um`` argument, else the metada
 
 from __future__ import annotations
 
+import logging
 import re
 import warnings
 import xml.etree.ElementTree as ET
@@ -358,7 +359,34 @@ def _length_um(value: float, unit: str | None) -> float | None:
 # --------------------------------------------------------------------------- TIFF
 
 
+class _LogErrors(logging.Handler):
+    """Collects the errors tifffile logs (it reads around damage instead of failing)."""
+
+    def __init__(self) -> None:
+        super().__init__(level=logging.ERROR)
+        self.messages: list[str] = []
+
+    def emit(self, record: logging.LogRecord) -> None:
+        self.messages.append(record.getMessage())
+
+
 def _read_tiff(path: Path, channel: int | str | None) -> tuple[np.ndarray, dict]:
+    logger = logging.getLogger("tifffile")
+    handler = _LogErrors()
+    logger.addHandler(handler)
+    try:
+        frames, meta = _read_tiff_unchecked(path, channel)
+    finally:
+        logger.removeHandler(handler)
+    if handler.messages:
+        raise VideoReadError(
+            f"{path} is damaged (corrupt or truncated): {handler.messages[0][:200]}. Only "
+            f"part of it could be read; re-export or re-copy the file."
+        )
+    return frames, meta
+
+
+def _read_tiff_unchecked(path: Path, channel: int | str | None) -> tuple[np.ndarray, dict]:
     import tifffile
 
     try:
@@ -370,7 +398,9 @@ def _read_tiff(path: Path, channel: int | str | None) -> tuple[np.ndarray, dict]
         ) from None
     with tif:
         if not tif.series:
-            raise VideoReadError(f"{path}: the TIFF file holds no images.")
+            raise VideoReadError(
+                f"{path}: the TIFF file holds no images; it may be corrupt or truncated."
+            )
         series = tif.series[0]
         axes = series.axes
         meta: dict[str, Any] = {"axes": axes, "format": "tiff"}

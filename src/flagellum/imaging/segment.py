@@ -18,6 +18,7 @@ import numpy as np
 from scipy import ndimage
 from skimage.filters import apply_hysteresis_threshold
 from skimage.measure import regionprops
+from skimage.morphology import skeletonize
 
 __all__ = [
     "Candidate",
@@ -158,18 +159,30 @@ class Candidate:
     solidity: float
     bbox: tuple[int, int, int, int]
     centroid: tuple[float, float]
+    thinness: float
 
-    def elongated(self, min_eccentricity: float, max_solidity: float) -> bool:
-        """Elongated enough to be a flagellum rather than round debris."""
-        return self.eccentricity >= min_eccentricity or self.solidity <= max_solidity
+    def elongated(self, min_eccentricity: float, max_solidity: float, min_thinness: float) -> bool:
+        """Elongated enough to be a flagellum rather than round debris: eccentric, or
+        filling little of its convex hull (curved), or thin (its skeleton long for its
+        area, as for a curled, even looped, flagellum)."""
+        return (
+            self.eccentricity >= min_eccentricity
+            or self.solidity <= max_solidity
+            or self.thinness >= min_thinness
+        )
 
 
 def acquisition_candidates(labels: np.ndarray, min_area: int) -> list[Candidate]:
-    """Objects of at least ``min_area`` pixels with their shape measurements, largest first."""
+    """Objects of at least ``min_area`` pixels with their shape measurements, largest first.
+
+    ``thinness`` is (skeleton length)² / area, the length-to-width ratio of a thin
+    object: tens for a flagellum, about 1 or less for a round particle.
+    """
     out = []
     for region in regionprops(labels):
         if region.area < min_area:
             continue
+        skeleton_length = float(skeletonize(region.image).sum())
         out.append(
             Candidate(
                 label=int(region.label),
@@ -178,6 +191,7 @@ def acquisition_candidates(labels: np.ndarray, min_area: int) -> list[Candidate]
                 solidity=float(region.solidity),
                 bbox=tuple(int(b) for b in region.bbox),
                 centroid=tuple(float(c) for c in region.centroid),
+                thinness=skeleton_length**2 / region.area,
             )
         )
     out.sort(key=lambda c: -c.area)

@@ -85,6 +85,12 @@ class SelectSettings(_Section):
         description="A curled flagellum with low eccentricity is still accepted when its "
         "area fills at most this fraction of its convex hull.",
     )
+    min_thinness: float = Field(
+        4.0,
+        gt=0,
+        description="A curled or looped flagellum is also accepted when its (skeleton "
+        "length)² / area, its length-to-width ratio, is at least this.",
+    )
     max_jump_um: float = Field(
         15.0, gt=0, description="Largest head displacement between frames before 'lost'."
     )

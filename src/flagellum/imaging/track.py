@@ -326,7 +326,7 @@ def track_video(
                 prev = None
         if progress is not None and (i % 25 == 0 or i == n_frames - 1):
             progress(i + 1, n_frames)
-    if all(r.curve is None for r in results):
+    if all(r.flag == FLAGS["no_cell"] for r in results):
         raise NoCellError(
             f"{video.source}: no flagellum was found in any of the {n_frames} frames (no "
             f"elongated object of at least {settings.select.min_area_px} pixels above "
@@ -401,7 +401,11 @@ def _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, fil
             flag |= FLAGS["lost"]
     if chosen == 0:
         candidates = acquisition_candidates(labels, sel.min_area_px)
-        good = [c for c in candidates if c.elongated(sel.min_eccentricity, sel.max_solidity)]
+        good = [
+            c
+            for c in candidates
+            if c.elongated(sel.min_eccentricity, sel.max_solidity, sel.min_thinness)
+        ]
         if not good:
             return None
         chosen = good[0].label
@@ -428,6 +432,8 @@ def _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, fil
     holes = filled & ~obj
     e_obj = np.pad(e[sl], pad, mode="edge")
     path = skeleton_path(filled, e_obj)
+    if path is None or path.points.shape[0] < 4:
+        path = skeleton_path(obj, e_obj)  # a tight loop fills to a blob
     if path is None or path.points.shape[0] < 4:
         return _Frame(flag=flag | FLAGS["no_cell"], roi=roi)
     ridge = float(np.median(e_obj[path.points[:, 0].astype(int), path.points[:, 1].astype(int)]))
