@@ -2,7 +2,7 @@
 
 Skeletonisation (scikit-image), the longest path through the skeleton graph (which
 removes the spurs and measures the longest one left out), the head (the thick end of
-the path, its centre refined on the intensity), a least-squares quintic spline (the
+the path, its centre refined on the intensity), a least-squares cubic spline (the
 low-pass filter), sub-pixel refinement on the intensity ridge across the centreline,
 the tail tip placed where the line's brightness falls to half, and uniform resampling
 in arclength.
@@ -236,12 +236,12 @@ def _mean_shift(image: np.ndarray, centre: np.ndarray, radius: float, n_iter: in
 
 
 def _spline(
-    u: np.ndarray, points: np.ndarray, spacing: float, weights: np.ndarray | None, k: int = 5
+    u: np.ndarray, points: np.ndarray, spacing: float, weights: np.ndarray | None, k: int = 3
 ):
     """Least-squares spline of degree ``k`` through ``points`` (K, 2) over parameter ``u``.
 
-    Quintic by default, so that the curvature (a second derivative) is itself smooth
-    (C2) across the knots rather than piecewise linear.
+    Cubic by default: on synthetic videos a quintic spline's curvature was no better
+    inside the flagellum and much noisier at its free ends (the head and the tail).
     """
     total = u[-1]
     k = min(k, points.shape[0] - 1)
@@ -279,7 +279,7 @@ def fit_centreline(
     image : ndarray
         Enhanced intensity, for the sub-pixel refinement and the tip.
     knot_spacing : float
-        Knot spacing of the least-squares quintic spline, pixels (the low-pass cut-off).
+        Knot spacing of the least-squares cubic spline, pixels (the low-pass cut-off).
     subpixel : bool
         Move each point to the centroid of the intensity profile across the line.
     profile_halfwidth : float

@@ -52,8 +52,9 @@ def temporal_background(
     """
     n = frames.shape[0]
     index = np.unique(np.linspace(0, n - 1, min(n_samples, n)).astype(int))
-    stack = np.asarray(frames[index], dtype=np.float32)
-    return np.percentile(stack, percentile, axis=0).astype(np.float32)
+    stack = np.asarray(frames[index])  # native pixel type: partitions faster
+    k = int(round(percentile / 100.0 * (index.size - 1)))
+    return np.partition(stack, k, axis=0)[k].astype(np.float32)
 
 
 def enhance(

@@ -109,9 +109,9 @@ class CentrelineSettings(_Section):
     knot_spacing_um: float = Field(
         6.0,
         gt=0,
-        description="Knot spacing of the least-squares quintic spline, the low-pass filter "
+        description="Knot spacing of the least-squares cubic spline, the low-pass filter "
         "of the centreline (at least 5 pixels are used). Shorter keeps finer bends and more "
-        "noise; keep it below about a quarter of the beat's wavelength.",
+        "noise; keep it below about an eighth of the beat's wavelength.",
     )
     subpixel: bool = Field(True, description="Refine each point on the intensity ridge.")
     profile_halfwidth_px: float = Field(
