@@ -124,7 +124,7 @@ class CentrelineSettings(_Section):
         "attached object: the frame is flagged 'branched'.",
     )
     max_gap_um: float = Field(
-        4.0,
+        6.0,
         ge=0,
         description="Pieces of the flagellum beyond the tail end, across a gap up to this "
         "long (a dim, out-of-focus stretch), are joined on; 0 disables.",
@@ -140,7 +140,10 @@ class HeadSettings(_Section):
     """Locating the head and measuring its brightness."""
 
     radius_um: float = Field(
-        2.5, gt=0, description="Radius of the disc over which the head intensity is averaged."
+        2.5,
+        gt=0,
+        description="Radius of the disc over which the head intensity is averaged; the head "
+        "centre is looked for within 3 radii of the thick end of the skeleton.",
     )
     min_width_ratio: float = Field(
         1.25,
@@ -157,7 +160,10 @@ class QCSettings(_Section):
         1, ge=0, description="A cell within this many pixels of the border is 'at_edge'."
     )
     min_hole_area_px: int = Field(
-        3, ge=1, description="A hole this large in the cell means it crosses itself."
+        3,
+        ge=1,
+        description="A hole this large in the cell, ringed by the bright flagellum, means it "
+        "crosses itself.",
     )
     min_length_fraction: float = Field(
         0.6, ge=0, le=1, description="Frames shorter than this fraction of the median: 'short'."
