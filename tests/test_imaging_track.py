@@ -183,3 +183,14 @@ def test_track_file_round_trip(tmp_path, short_video):
     # The analysis module reads it like any trajectory, skipping the flagged frame.
     traj = read_trajectory(path)
     assert traj.n_frames == 29 and traj.ndim == 2
+
+
+def test_cell_without_a_visible_head_is_flagged_not_guessed():
+    """Which end is the head cannot be told: no frame may come back (possibly reversed)."""
+    time = np.arange(10) / 200.0
+    beat = travelling_wave(time)
+    rendered = render_video(beat.position, time, Microscope(head_semi_axes_um=None))
+    with pytest.warns(ImagingWarning, match="every frame was flagged"):
+        result = track_video(rendered.video)
+    assert (result.flag & FLAGS["no_head"]).all()
+    assert np.isnan(result.position).all()

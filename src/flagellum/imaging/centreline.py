@@ -177,6 +177,9 @@ def locate_head(
         Head half-width over the flagellum's median half-width.
     by_continuity : bool
         Whether the previous head decided the order.
+    tail_ratio : float
+        Largest half-width near the tail end over that near the head end (above 1 when
+        continuity chose the thinner end).
     """
     width = distance[path[:, 0].astype(int), path[:, 1].astype(int)]
     s = arclength(path)
@@ -207,7 +210,7 @@ def locate_head(
     # Skeleton point nearest the refined centre.
     near = np.nonzero(s <= window + 2 * wmax)[0]
     start = int(near[np.argmin(np.linalg.norm(path[near] - head, axis=1))])
-    return path, head, start, wa / max(body, 0.5), by_continuity
+    return path, head, start, wa / max(body, 0.5), by_continuity, wb / max(wa, 0.5)
 
 
 def _mean_shift(image: np.ndarray, centre: np.ndarray, radius: float, n_iter: int = 4):

@@ -55,6 +55,8 @@ FLAGS: dict[str, int] = {
 
 _MAX_STORED_PIXELS = 3000
 _MAX_LOST = 5  # consecutive frames without the cell before searching afresh
+# Frames not followed from (their head may be wrong): the next frame uses the last good one.
+_UNRELIABLE = FLAGS["no_cell"] | FLAGS["lost"] | FLAGS["no_head"]
 
 
 def describe_flags(flag: int) -> list[str]:
@@ -315,7 +317,7 @@ def track_video(
         res = _track_frame(frames[i], background, prev, settings, sc, level, sigma, filt,
                            (height, width))  # fmt: skip
         results.append(res)
-        if res.curve is not None and not (res.flag & (FLAGS["no_cell"] | FLAGS["lost"])):
+        if res.curve is not None and not (res.flag & _UNRELIABLE):
             prev = res
             n_lost = 0
         else:
@@ -442,7 +444,7 @@ def _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, fil
     dist = ndimage.distance_transform_edt(filled)
     origin = np.array([br0 - pad, bc0 - pad], dtype=float)  # crop -> ROI coordinates
     points = path.points
-    ordered, head, start, ratio, by_cont = locate_head(
+    ordered, head, start, ratio, by_cont, tail_ratio = locate_head(
         points + origin,
         _shifted(dist, origin, e.shape),
         e,
@@ -462,6 +464,8 @@ def _segment_and_fit(raw, background, prev, roi, settings, sc, level, sigma, fil
             break
     if not by_cont and ratio < settings.head.min_width_ratio:
         flag |= FLAGS["no_head"]
+    if by_cont and tail_ratio > 1.5 * settings.head.min_width_ratio:
+        flag |= FLAGS["no_head"]  # continuity and shape disagree about which end is the head
     if prev_head is not None and np.linalg.norm(head - prev_head) > sc.max_jump:
         flag |= FLAGS["lost"]
     merged = [chosen]
