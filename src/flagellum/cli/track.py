@@ -130,6 +130,14 @@ def track(
         head_threshold=rs.head_threshold,
         length_threshold=rs.length_threshold,
     )
+    beat_hz = None
+    if result.n_valid >= 8:
+        try:
+            from flagellum.imaging.measure import analyze_track
+
+            beat_hz = analyze_track(result).beat_frequency
+        except Exception:  # the summary line is a convenience; `flagellum analyze` says why
+            beat_hz = None
     summary = {
         "video": str(video),
         "output": str(out),
@@ -140,6 +148,7 @@ def track(
         "fps": result.fps,
         "time_source": vid.time_source,
         "common_length_um": result.common_length_um,
+        "beat_frequency_hz": beat_hz,
         "background": result.info.get("background"),
         "roll": roll.to_dict(),
     }
@@ -160,6 +169,8 @@ def track(
             f"  projected length {lengths.min():.1f}-{lengths.max():.1f} µm; centrelines "
             f"truncated at {result.common_length_um:.1f} µm"
         )
+    if beat_hz:
+        typer.echo(f"  beat frequency {beat_hz:.4g} Hz (flagellum analyze {out} for the rest)")
     typer.echo(
         f"  rolling: {'yes' if roll.rolling else 'no'} (head intensity varies "
         f"{roll.head_modulation:.0%}, projected length {roll.length_modulation:.0%}; "

@@ -147,7 +147,7 @@ def _write_grid(video: Video, track: TrackResult, path: Path, n_panels: int) -> 
         ax = axes.ravel()[k]
         ax.imshow(rgb[k], interpolation="nearest")
         flags = ", ".join(describe_flags(track.flag[i])) or "ok"
-        ax.set_title(f"frame {i}  t = {track.time[i]:.3f} s\n{flags}", fontsize=8,
+        ax.set_title(f"frame {i}  t = {track.time[i]:.4g} s\n{flags}", fontsize=8,
                      color="black" if track.valid[i] else "red")  # fmt: skip
     fig.suptitle(
         f"{Path(str(track.source)).name}: {track.n_valid}/{track.valid.size} frames valid",
