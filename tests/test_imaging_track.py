@@ -194,3 +194,14 @@ def test_cell_without_a_visible_head_is_flagged_not_guessed():
         result = track_video(rendered.video)
     assert (result.flag & FLAGS["no_head"]).all()
     assert np.isnan(result.position).all()
+
+
+def test_analysis_warns_when_many_frames_are_flagged(short_video):
+    from flagellum.imaging.measure import analyze_track
+
+    frames = short_video.video.frames.copy()
+    frames[::3] = np.median(frames[0])  # a third of the frames without the cell
+    result = track_video(as_video(frames, fps=200.0, pixel_size_um=PX))
+    assert result.n_valid == 20
+    with pytest.warns(ImagingWarning, match="interpolates"):
+        analyze_track(result)

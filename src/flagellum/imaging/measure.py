@@ -238,6 +238,17 @@ def analyze_track(track, **kwargs: Any) -> TrackAnalysis:
             f"Only {int(valid.sum())} valid frames were tracked; the beat analysis needs at "
             f"least 8 (see the 'flag' variable for why frames were rejected)."
         )
+    if valid.mean() < 0.8:
+        import warnings
+
+        from flagellum.imaging.errors import ImagingWarning
+
+        warnings.warn(
+            f"Only {valid.mean():.0%} of the frames are valid; the analysis interpolates "
+            f"across the flagged ones, so frequencies, spectra and POD may be unreliable.",
+            ImagingWarning,
+            stacklevel=2,
+        )
     traj = Trajectory(time[valid], position[valid], None, {"length_units": "um"}, "track")
     result = compute(traj, **kwargs)
     roll = detect_roll(time, np.where(valid, head, np.nan), np.where(valid, length, np.nan),
