@@ -132,12 +132,15 @@ def track(
     )
     beat_hz = None
     if result.n_valid >= 8:
-        try:
-            from flagellum.imaging.measure import analyze_track
+        from flagellum.imaging.measure import analyze_track
 
-            beat_hz = analyze_track(result).beat_frequency
-        except Exception:  # the summary line is a convenience; `flagellum analyze` says why
-            beat_hz = None
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                beat_hz = analyze_track(result).beat_frequency
+            except Exception:  # a convenience line; `flagellum analyze` says what failed
+                beat_hz = None
+        _show_warnings(caught)
     summary = {
         "video": str(video),
         "output": str(out),
