@@ -556,8 +556,18 @@ def _read_ffmpeg(path: Path, channel: int | str | None) -> tuple[np.ndarray, dic
     frames = []
     try:
         info = reader.get_meta_data()
-        for frame in reader:
-            frames.append(np.asarray(frame))
+        for i, frame in enumerate(reader):
+            frame = np.asarray(frame)
+            if frame.ndim == 3:
+                # Grey per frame (a third of the memory); channels checked every 10th.
+                if channel is not None or i % 10 == 0:
+                    frame = _to_grey(frame[None], channel, str(path))[0]
+                else:
+                    frame = np.ascontiguousarray(frame[..., 0])
+            frames.append(frame)
+    except VideoReadError:
+        reader.close()
+        raise
     except Exception as exc:
         if not frames:
             raise VideoReadError(
@@ -575,8 +585,6 @@ def _read_ffmpeg(path: Path, channel: int | str | None) -> tuple[np.ndarray, dic
     if not frames:
         raise VideoReadError(f"{path}: the video holds no frames.")
     stack = np.stack(frames)
-    if stack.ndim == 4:
-        stack = _to_grey(stack, channel, str(path))
     meta = {"format": "video", "codec": info.get("codec")}
     if info.get("fps"):
         meta["fps"] = float(info["fps"])
