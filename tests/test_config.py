@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 
 from flagellum.config import (
     DEFAULT_DT,
+    DEFAULT_STEPS_PER_BEAT,
     ConfigError,
     DrivingConfig,
     FilamentConfig,
@@ -41,9 +42,13 @@ def test_defaults() -> None:
     assert c.driving.S == (0.0, 0.0, 9.0)
     assert c.driving.A == (0.0, 0.0, 15.0)
     assert c.driving.k == (0.0, 0.0, 12.566370614359172)
-    assert c.time.dt == DEFAULT_DT == "reference"
+    assert c.time.dt is None and c.time.steps_per_beat == DEFAULT_STEPS_PER_BEAT == 40
+    assert c.time_step == c.beat_period / 40
     assert c.time.steps is None and c.time.beat_cycles == 1.0
-    assert c.time.steps_per_beat is None
+    assert not c.time.adaptive and c.time.driving_time == "start"
+    undriven = SimulationConfig(driving={"S": [0, 0, 0]}, time={"steps": 3})
+    assert undriven.time.dt == DEFAULT_DT == "reference"
+    assert undriven.time_step == undriven.reference_dt
     assert c.initial == InitialConfig(perturbation=1e-6, seed=0)
     assert c.solver.tolerance == 1e-6
     assert c.solver.max_iterations == 250
@@ -384,7 +389,7 @@ def test_round_trip_hypothesis(d: dict) -> None:
 
 
 def test_derived_defaults() -> None:
-    c = SimulationConfig()
+    c = SimulationConfig(time={"dt": "reference"})
     assert c.length == pytest.approx(1.0)
     assert c.reference_dt == pytest.approx(1.6e-7, rel=1e-12)
     assert c.time_step == c.reference_dt
@@ -433,7 +438,7 @@ def test_step_count_run() -> None:
     assert c.time_step == 2e-7 and c.total_steps == 30
     assert c.end_time == pytest.approx(6e-6)
     c = SimulationConfig(time={"steps": 30})
-    assert c.end_time == pytest.approx(30 * c.reference_dt)
+    assert c.end_time == pytest.approx(30 * c.beat_period / 40)
 
 
 def test_underflowing_driving_frequency_means_no_period():

@@ -7,7 +7,8 @@ import pytest
 
 from flagellum import SimulationConfig, simulate
 from flagellum.rod import joint_strains
-from flagellum.simulation import Schedule, build_stepper, initial_state
+from flagellum.simulation import build_stepper, initial_state
+from flagellum.solver.control import FixedSteps
 
 
 def small(**sections) -> SimulationConfig:
@@ -134,14 +135,14 @@ def test_driving_along_d1_twists():
 
 def test_schedule_fixed_steps_and_per_beat():
     cfg = small(time={"dt": 1e-4, "steps": 10}, output={"every": 3})
-    s = Schedule.from_config(cfg)
-    assert [k for k in range(1, 11) if s.saves(k)] == [3, 6, 9]
+    s = FixedSteps.from_config(cfg)
+    assert [k for k in range(1, 11) if k % s.steps_per_frame == 0] == [3, 6, 9]
     assert s.time(7) == 7 * 1e-4
     cfg = small(time={"dt": 1e-4, "beat_cycles": 2}, output={"per_beat": 4})
-    s = Schedule.from_config(cfg)
+    s = FixedSteps.from_config(cfg)
     period = cfg.beat_period
     assert s.step <= 1e-4
-    frames = [s.time(k) for k in range(0, s.total_steps + 1) if s.saves(k)]
+    frames = [s.time(k) for k in range(0, s.total_steps + 1, s.steps_per_frame)]
     np.testing.assert_allclose(frames, np.arange(9) * period / 4, rtol=1e-15, atol=0)
     assert s.time(s.total_steps) == pytest.approx(2 * period, rel=1e-15)
 

@@ -44,12 +44,14 @@ beat). The key names below are a public contract.
         period.
 
 ``[time]``
-    ``dt`` (float > 0 or the string ``"reference"``, default ``DEFAULT_DT``)
+    ``dt`` (float > 0 or the string ``"reference"``)
         Time step. ``"reference"`` means ``μ ΔL⁴ / K_B``, the smallest time
-        scale of the system.
-    ``steps_per_beat`` (int > 0, no default)
+        scale of the system (the reference solver's step).
+    ``steps_per_beat`` (int > 0)
         Fixed step ``period / steps_per_beat`` instead of ``dt``; giving both
-        is an error; needs a driving period.
+        is an error; needs a driving period. When neither is given, driven runs
+        use ``steps_per_beat = DEFAULT_STEPS_PER_BEAT`` (40) and undriven runs
+        ``dt = DEFAULT_DT`` (``"reference"``).
     ``steps`` (int > 0) or ``beat_cycles`` (float > 0)
         Run length as a number of steps, or as a number of periods of the
         fastest driving component. Giving both is an error. When neither is
@@ -60,6 +62,10 @@ beat). The key names below are a public contract.
         position stays below ``error_tolerance · L``; ``dt``/``steps_per_beat`` set the
         first step, frames come from ``[output] per_beat`` (required), and ``steps``
         cannot be used (give ``beat_cycles``).
+    ``driving_time`` (``"start"`` or ``"end"``, default ``"start"``)
+        Evaluate the active moments at the start of each step, as the reference
+        solver does (a lag of one step: first order in time), or at its end, where
+        the implicit equations hold (second order; recommended with ``adaptive``).
 
 ``[initial]``
     ``perturbation`` (float >= 0, default 1e-6)
@@ -115,6 +121,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
 __all__ = [
     "DEFAULT_BEAT_CYCLES",
     "DEFAULT_DT",
+    "DEFAULT_STEPS_PER_BEAT",
     "ConfigError",
     "DrivingConfig",
     "FilamentConfig",
@@ -132,6 +139,11 @@ __all__ = [
 #: Default ``[time] dt`` when neither ``dt`` nor ``steps_per_beat`` is given:
 #: a positive float or the string ``"reference"`` (``μ ΔL⁴ / K_B``).
 DEFAULT_DT: float | Literal["reference"] = "reference"
+
+#: Default ``[time] steps_per_beat`` of driven runs when neither ``dt`` nor
+#: ``steps_per_beat`` is given (chosen by the convergence study in
+#: ``benchmarks/convergence.py``; undriven runs fall back to :data:`DEFAULT_DT`).
+DEFAULT_STEPS_PER_BEAT: int = 40
 
 #: Run length (periods of the fastest driving component) when neither
 #: ``[time] steps`` nor ``[time] beat_cycles`` is given.
@@ -412,8 +424,6 @@ def _norm_time(d: Mapping[str, Any]) -> dict[str, Any]:
             out["dt"] = _pos_float(s, "dt", dt)
     if d.get("steps_per_beat") is not None:
         out["steps_per_beat"] = _pos_int(s, "steps_per_beat", d["steps_per_beat"])
-    if "dt" not in out and "steps_per_beat" not in out:
-        out["dt"] = DEFAULT_DT
     if d.get("steps") is not None:
         out["steps"] = _pos_int(s, "steps", d["steps"])
     if d.get("beat_cycles") is not None:
@@ -426,6 +436,8 @@ def _norm_time(d: Mapping[str, Any]) -> dict[str, Any]:
         out["adaptive"] = bool(value)
     if d.get("error_tolerance") is not None:
         out["error_tolerance"] = _pos_float(s, "error_tolerance", d["error_tolerance"])
+    if d.get("driving_time") is not None:
+        out["driving_time"] = _choice(s, "driving_time", d["driving_time"], ("start", "end"))
     return out
 
 
@@ -661,6 +673,10 @@ class TimeConfig(_Section):
     error_tolerance : float
         Adaptive runs: allowed local error per step of any segment position,
         relative to the filament length ``L``.
+    driving_time : {"start", "end"}
+        When in a step the active moments are evaluated: at its start (the
+        reference solver and the thesis; a first-order lag of one step) or at its
+        end, the time the implicit equations hold at (second order).
     """
 
     _section: ClassVar[str] = "time"
@@ -671,6 +687,7 @@ class TimeConfig(_Section):
     beat_cycles: float | None = None
     adaptive: bool = False
     error_tolerance: float = 1e-4
+    driving_time: Literal["start", "end"] = "start"
 
 
 class InitialConfig(_Section):
@@ -855,6 +872,11 @@ class SimulationConfig(BaseModel):
                                   f"be given in beats.", "[time] steps")
         elif tim.steps is None and tim.beat_cycles is None:
             tim = tim.model_copy(update={"beat_cycles": DEFAULT_BEAT_CYCLES})
+        if tim.dt is None and tim.steps_per_beat is None:
+            if omega > 0.0:
+                tim = tim.model_copy(update={"steps_per_beat": DEFAULT_STEPS_PER_BEAT})
+            else:
+                tim = tim.model_copy(update={"dt": DEFAULT_DT})
         if tim.adaptive:
             if out.per_beat is None:
                 raise ConfigError("[time] adaptive = true needs [output] per_beat: an adaptive "

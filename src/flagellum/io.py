@@ -47,6 +47,8 @@ class Checkpoint:
         Whether the next step recomputes it.
     frames : int
         Frames in the file, the initial one included.
+    control : dict
+        The step controller's state (:mod:`flagellum.solver.control`).
     """
 
     state: RodState
@@ -54,6 +56,7 @@ class Checkpoint:
     inverse_step: float
     stale: bool
     frames: int
+    control: dict
 
 
 class TrajectoryWriter:
@@ -183,6 +186,8 @@ def _write_checkpoint(f, cp: Checkpoint) -> None:
             ("n", "four") if arr.shape[1] == 4 else ("n", "three"))
         g.create_variable(name, dims, data=arr)
     g.attrs["inverse_step"] = float(cp.inverse_step)
+    for key, value in cp.control.items():
+        g.attrs[f"control_{key}"] = value
     g.attrs["has_inverse"] = int(cp.inverse is not None)
     if cp.inverse is not None:
         h = g.create_group("inverse_jacobian")
@@ -227,6 +232,8 @@ def read_checkpoint(path: str | os.PathLike[str]) -> tuple[Checkpoint, dict]:
             h = g.groups["inverse_jacobian"]
             inverse = {k: np.array(h[k][:]) for k in
                        ("lu", "pivots", "corrections_a", "corrections_b")}
+        control = {k[len("control_"):]: g.attrs[k] for k in g.attrs if k.startswith("control_")}
         cp = Checkpoint(state=state, inverse=inverse, inverse_step=float(g.attrs["inverse_step"]),
-                        stale=bool(int(g.attrs["jacobian_stale"])), frames=int(g.attrs["frames"]))
+                        stale=bool(int(g.attrs["jacobian_stale"])), frames=int(g.attrs["frames"]),
+                        control=control)
     return cp, attrs

@@ -6,18 +6,19 @@
 >>> ds.position.shape
 (6, 20, 3)
 
-Time grid. Without ``[output] per_beat`` the run takes fixed steps of
-``time_step`` (an explicit ``dt``, the reference ``μΔL⁴/K_B``, or one period over
-``steps_per_beat``); step ``k`` ends at exactly ``k · time_step`` and every
-``every``-th state is saved. With ``per_beat = P`` the frames are at exactly
-``j T / P`` (``T`` the period of the fastest driving component) and each frame
-interval is split into the fewest equal steps no larger than ``time_step``.
-The state at ``t = 0`` is always the first frame.
+Time grid (:mod:`flagellum.solver.control`). Without ``[output] per_beat`` the
+run takes fixed steps of ``time_step`` (an explicit ``dt``, the reference
+``μΔL⁴/K_B``, or one period over ``steps_per_beat``); step ``k`` ends at exactly
+``k · time_step`` and every ``every``-th state is saved. With ``per_beat = P``
+the frames are at exactly ``j T / P`` (``T`` the period of the fastest driving
+component) and each frame interval is split into the fewest equal steps no
+larger than ``time_step``. With ``[time] adaptive = true`` the steps follow a
+local error estimate and still land exactly on the frame times. The state at
+``t = 0`` is always the first frame.
 """
 
 from __future__ import annotations
 
-import math
 import os
 import signal
 from collections.abc import Callable
@@ -34,6 +35,7 @@ from flagellum.hydro import make_hydrodynamics
 from flagellum.io import Checkpoint, TrajectoryWriter, read_checkpoint
 from flagellum.rod.kirchhoff import RodParameters
 from flagellum.rotations import exp_map_many, quat_mul_many
+from flagellum.solver.control import make_control
 from flagellum.solver.stepper import RodState, StepFailure, Stepper
 
 STEP_FAILED = "failed"
@@ -41,61 +43,6 @@ STEP_FAILED = "failed"
 
 class ResumeError(ValueError):
     """A run file cannot be resumed with the given configuration."""
-
-
-@dataclass(frozen=True)
-class Schedule:
-    """Uniform step grid with exact frame times.
-
-    Attributes
-    ----------
-    step : float
-        Step size (time).
-    steps_per_frame : int
-        Steps between saved frames.
-    total_steps : int
-        Steps of the whole run.
-    frame_interval : float | None
-        Exact time between frames for ``per_beat`` output (else None: times are ``k · step``).
-    """
-
-    step: float
-    steps_per_frame: int
-    total_steps: int
-    frame_interval: float | None = None
-
-    @classmethod
-    def from_config(cls, cfg: SimulationConfig) -> Schedule:
-        """The schedule the configuration asks for."""
-        dt = cfg.time_step
-        per_beat = cfg.output.per_beat
-        if per_beat is None:
-            return cls(step=dt, steps_per_frame=int(cfg.output.every),
-                       total_steps=int(cfg.total_steps))
-        interval = cfg.beat_period / per_beat
-        sub = max(1, math.ceil(interval / dt * (1.0 - 1e-12)))
-        if cfg.time.steps is not None:
-            frames = int(math.floor(cfg.time.steps * dt / interval + 1e-9))
-        else:
-            frames = int(round(cfg.end_time / interval))
-        return cls(step=interval / sub, steps_per_frame=sub, total_steps=max(frames, 1) * sub,
-                   frame_interval=interval)
-
-    def time(self, k: int) -> float:
-        """Exact time at the end of step ``k`` (``k = 0`` is the start)."""
-        if self.frame_interval is None:
-            return k * self.step
-        j, r = divmod(k, self.steps_per_frame)
-        return j * self.frame_interval + r * (self.frame_interval / self.steps_per_frame)
-
-    def saves(self, k: int) -> bool:
-        """Whether the state after step ``k`` is saved."""
-        return k % self.steps_per_frame == 0
-
-    @property
-    def frames(self) -> int:
-        """Number of frames, the initial one included."""
-        return self.total_steps // self.steps_per_frame + 1
 
 
 @dataclass
@@ -157,7 +104,7 @@ def build_stepper(cfg: SimulationConfig) -> Stepper:
         build_rod(cfg), hydro, build_driving(cfg), viscosity=cfg.fluid.viscosity,
         tolerance=cfg.solver.tolerance, max_iterations=int(cfg.solver.max_iterations),
         jacobian=cfg.solver.jacobian, max_retries=cfg.solver.max_retries,
-        local_hydrodynamics=local,
+        local_hydrodynamics=local, driving_at_end=cfg.time.driving_time == "end",
     )
 
 
@@ -249,7 +196,7 @@ def run(
     path: str | os.PathLike[str] | None = None,
     *,
     resume: bool = False,
-    progress: Callable[[int, int, float], None] | None = None,
+    progress: Callable[[float, float, int], None] | None = None,
     commit_interval: float | None = None,
 ) -> RunResult:
     """Run a simulation, writing it to ``path`` as it goes.
@@ -265,7 +212,7 @@ def run(
         Continue the run in ``path`` from its checkpoint instead of starting anew.
         The configuration must match the stored one except for the run length.
     progress : callable, optional
-        Called as ``progress(steps_done, total_steps, time)`` after every step.
+        Called as ``progress(fraction_done, time, steps)`` after every step.
     commit_interval : float, optional
         Minimum wall-clock seconds between two rewrites of the file; by default the
         environment variable ``FLAGELLUM_COMMIT_INTERVAL``, else 2 s.
@@ -287,7 +234,7 @@ def run(
 def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
     if commit_interval is None:
         commit_interval = float(os.environ.get("FLAGELLUM_COMMIT_INTERVAL", "2.0"))
-    schedule = Schedule.from_config(cfg)
+    control = make_control(cfg)
     stepper = build_stepper(cfg)
     attrs = file_attributes(cfg)
     n = cfg.filament.segments
@@ -315,6 +262,7 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         writer.load_existing(target)
         state = checkpoint.state
         stepper.restore_jacobian(checkpoint.inverse, checkpoint.inverse_step, checkpoint.stale)
+        control.restore(checkpoint.control)
         if checkpoint.frames != writer.frames:
             raise ResumeError(f"cannot resume {target}: its checkpoint does not match its frames")
     else:
@@ -326,7 +274,7 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
     def _checkpoint() -> Checkpoint:
         inverse, inverse_step, stale = stepper.jacobian_state()
         return Checkpoint(state=state, inverse=inverse, inverse_step=inverse_step, stale=stale,
-                          frames=writer.frames)
+                          frames=writer.frames, control=control.state())
 
     def _on_signal(signum, frame):  # noqa: ARG001
         raise _Interrupt(signal.Signals(signum).name)
@@ -342,21 +290,23 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
     try:
         if to_file:
             writer.commit(_checkpoint(), status)
-        while state.step < schedule.total_steps:
-            k = state.step + 1
+        while not control.finished(state):
             try:
-                state, report = stepper.advance(state, schedule.time(k))
+                new, report = stepper.advance(state, control.next_time(state))
             except StepFailure as exc:
                 status = f"failed: {exc}"
                 break
+            if not control.accept(state, new, report):
+                continue
+            state = new
             retries_since_frame += report.retries
-            if schedule.saves(state.step):
+            if control.saves(state):
                 writer.add(state, report.iterations, retries_since_frame)
                 retries_since_frame = 0
                 if to_file and writer.due():
                     writer.commit(_checkpoint(), status)
             if progress is not None:
-                progress(state.step, schedule.total_steps, state.time)
+                progress(control.fraction(state), state.time, state.step)
             if cfg.wall:
                 low = int(np.argmin(state.positions[:, 2]))
                 z = float(state.positions[low, 2])

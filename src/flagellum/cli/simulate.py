@@ -12,15 +12,15 @@ from flagellum.cli import app
 from flagellum.cli._errors import fail
 
 
-def _progress_bar(total: int, period: float | None):
+def _progress_bar(period: float | None):
     """A rich progress bar on a terminal (stderr); ``None`` when not a terminal."""
     if not sys.stderr.isatty():
         return None, None
     from rich.console import Console
     from rich.progress import (
         BarColumn,
-        MofNCompleteColumn,
         Progress,
+        TaskProgressColumn,
         TextColumn,
         TimeElapsedColumn,
         TimeRemainingColumn,
@@ -29,8 +29,8 @@ def _progress_bar(total: int, period: float | None):
     progress = Progress(
         TextColumn("[bold]simulate"),
         BarColumn(),
-        MofNCompleteColumn(),
-        TextColumn("steps"),
+        TaskProgressColumn(),
+        TextColumn("{task.fields[steps]} steps"),
         TextColumn("{task.fields[beats]}"),
         TimeElapsedColumn(),
         TextColumn("left"),
@@ -38,11 +38,11 @@ def _progress_bar(total: int, period: float | None):
         console=Console(stderr=True),
         transient=False,
     )
-    task = progress.add_task("run", total=total, beats="")
+    task = progress.add_task("run", total=1.0, beats="", steps=0)
 
-    def update(done: int, total_steps: int, t: float) -> None:
+    def update(fraction: float, t: float, steps: int) -> None:
         beats = f"{t / period:.2f} beats" if period else f"t = {t:.4g}"
-        progress.update(task, completed=done, beats=beats)
+        progress.update(task, completed=fraction, beats=beats, steps=steps)
 
     return progress, update
 
@@ -84,10 +84,9 @@ def simulate(
             code=2,
         )
 
-    from flagellum.simulation import ResumeError, Schedule, run
+    from flagellum.simulation import ResumeError, run
 
-    schedule = Schedule.from_config(cfg)
-    bar, update = (None, None) if quiet else _progress_bar(schedule.total_steps, cfg.beat_period)
+    bar, update = (None, None) if quiet else _progress_bar(cfg.beat_period)
     try:
         if bar is not None:
             with bar:

@@ -46,6 +46,8 @@ class RodState:
         Orientations now (scalar first).
     previous_positions : ndarray, shape (N, 3)
         Centres one (sub-)step earlier (equal to ``positions`` before the first step).
+    earlier_positions : ndarray, shape (N, 3)
+        Centres two (sub-)steps earlier (for the adaptive controller's predictor).
     increments : ndarray, shape (N, 3)
         Lie-algebra increments ``u`` of the last (sub-)step (zero before the first).
     previous_increments : ndarray, shape (N, 3)
@@ -65,6 +67,7 @@ class RodState:
     positions: np.ndarray
     quaternions: np.ndarray
     previous_positions: np.ndarray
+    earlier_positions: np.ndarray
     increments: np.ndarray
     previous_increments: np.ndarray
     constraint_forces: np.ndarray
@@ -76,6 +79,7 @@ class RodState:
         "positions",
         "quaternions",
         "previous_positions",
+        "earlier_positions",
         "increments",
         "previous_increments",
         "constraint_forces",
@@ -92,6 +96,7 @@ class RodState:
             positions=np.array(positions, dtype=float),
             quaternions=np.array(quaternions, dtype=float),
             previous_positions=np.array(positions, dtype=float),
+            earlier_positions=np.array(positions, dtype=float),
             increments=np.zeros((n, 3)),
             previous_increments=np.zeros((n, 3)),
             constraint_forces=np.zeros((n - 1, 3)),
@@ -149,6 +154,9 @@ class Stepper:
         left it, is carried to the next step. (The local one is recomputed every step.)
     local_hydrodynamics : object, optional
         Mobility for the ``"local"`` Jacobian; defaults to the isolated-sphere one.
+    driving_at_end : bool
+        Evaluate the active moments at the end of each step instead of its start
+        (the reference's choice).
     """
 
     def __init__(
@@ -164,6 +172,7 @@ class Stepper:
         max_retries: int = 3,
         refresh_after: int = 12,
         local_hydrodynamics=None,
+        driving_at_end: bool = False,
     ) -> None:
         if jacobian not in ("full", "local"):
             raise ValueError(f"jacobian must be 'full' or 'local', not {jacobian!r}")
@@ -174,6 +183,7 @@ class Stepper:
         self.jacobian = jacobian
         self.max_retries = max_retries
         self.refresh_after = refresh_after
+        self.driving_at_end = driving_at_end
         self.residual = StepResidual(rod, hydrodynamics)
         if jacobian == "full":
             self._jacobian_mobility = hydrodynamics
@@ -266,7 +276,7 @@ class Stepper:
             state.positions,
             older,
             state.increments,
-            self.driving.moments(state.time),
+            self.driving.moments(state.time + step if self.driving_at_end else state.time),
             coefficients,
         )
         guess = self._guess(state, coefficients)
@@ -298,6 +308,7 @@ class Stepper:
             positions=self.residual.positions.copy(),
             quaternions=self.residual.quaternions.copy(),
             previous_positions=state.positions.copy(),
+            earlier_positions=state.previous_positions.copy(),
             increments=x[3 : 3 + 3 * n].reshape(n, 3).copy(),
             previous_increments=state.increments.copy(),
             constraint_forces=x[3 + 3 * n :].reshape(n - 1, 3).copy(),

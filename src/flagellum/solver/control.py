@@ -1,0 +1,232 @@
+"""Step-size control: which time each step ends at, which states are saved, when to stop.
+
+Two controllers share one small interface (``next_time``, ``accept``, ``saves``,
+``finished``, ``fraction``, ``state``/``restore``), so the time loop never asks
+which one it has:
+
+* :class:`FixedSteps`: a uniform grid. Without ``per_beat`` step ``k`` ends at
+  exactly ``k · h`` and every ``every``-th state is saved; with ``per_beat = P``
+  the frames are at exactly ``j T / P`` and each frame interval is split into the
+  fewest equal steps no larger than the requested step.
+* :class:`AdaptiveSteps`: steps chosen by a local error estimate. The BDF2
+  corrector is compared with the quadratic extrapolation (predictor) of the last
+  three states; for BDF2 the local truncation error is ``(2/11)(y_c − y_p)``
+  (Milne's device). A step whose estimated error of any segment position
+  exceeds ``error_tolerance · L`` is rejected and retried shorter; the next step
+  is scaled by ``0.9 (1/E)^{1/3}`` within ``[0.2, 2]`` (2 keeps the
+  variable-step BDF2 zero-stable), and shrunk when Broyden needed many
+  iterations. Steps never cross a frame time, so frames are at exactly
+  ``j T / P``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from flagellum.solver.stepper import RodState, StepReport
+
+#: Milne constant of BDF2 with a quadratic predictor.
+MILNE_BDF2 = 2.0 / 11.0
+
+
+@dataclass(frozen=True)
+class FixedSteps:
+    """Uniform step grid with exact frame times.
+
+    Attributes
+    ----------
+    step : float
+        Step size (time).
+    steps_per_frame : int
+        Steps between saved frames.
+    total_steps : int
+        Steps of the whole run.
+    frame_interval : float | None
+        Exact time between frames for ``per_beat`` output (else None: times are ``k · step``).
+    """
+
+    step: float
+    steps_per_frame: int
+    total_steps: int
+    frame_interval: float | None = None
+
+    @classmethod
+    def from_config(cls, cfg) -> FixedSteps:
+        """The grid a :class:`~flagellum.config.SimulationConfig` asks for."""
+        dt = cfg.time_step
+        per_beat = cfg.output.per_beat
+        if per_beat is None:
+            return cls(step=dt, steps_per_frame=int(cfg.output.every),
+                       total_steps=int(cfg.total_steps))
+        interval = cfg.beat_period / per_beat
+        sub = max(1, math.ceil(interval / dt * (1.0 - 1e-12)))
+        if cfg.time.steps is not None:
+            frames = int(math.floor(cfg.time.steps * dt / interval + 1e-9))
+        else:
+            frames = int(round(cfg.end_time / interval))
+        return cls(step=interval / sub, steps_per_frame=sub, total_steps=max(frames, 1) * sub,
+                   frame_interval=interval)
+
+    def time(self, k: int) -> float:
+        """Exact time at the end of step ``k`` (``k = 0`` is the start)."""
+        if self.frame_interval is None:
+            return k * self.step
+        j, r = divmod(k, self.steps_per_frame)
+        return j * self.frame_interval + r * (self.frame_interval / self.steps_per_frame)
+
+    @property
+    def frames(self) -> int:
+        """Number of frames, the initial one included."""
+        return self.total_steps // self.steps_per_frame + 1
+
+    # -- controller interface -------------------------------------------------
+    def next_time(self, state: RodState) -> float:
+        """End time of the next step."""
+        return self.time(state.step + 1)
+
+    def accept(self, before: RodState, after: RodState, report: StepReport) -> bool:
+        """Fixed steps are always accepted."""
+        return True
+
+    def saves(self, state: RodState) -> bool:
+        """Whether ``state`` is a frame."""
+        return state.step % self.steps_per_frame == 0
+
+    def finished(self, state: RodState) -> bool:
+        """Whether the run has reached its end."""
+        return state.step >= self.total_steps
+
+    def fraction(self, state: RodState) -> float:
+        """Fraction of the run done."""
+        return state.step / self.total_steps
+
+    def state(self) -> dict[str, float]:
+        """Controller state for checkpoints (none: the grid is fixed)."""
+        return {}
+
+    def restore(self, values: dict[str, float]) -> None:
+        """Restore :meth:`state` (nothing to do)."""
+
+
+class AdaptiveSteps:
+    """Local-error-controlled steps with frames at exact times.
+
+    Parameters
+    ----------
+    first_step : float
+        Size of the first step (time).
+    frame_interval : float
+        Time between frames (time).
+    end_time : float
+        End of the run (time).
+    tolerance : float
+        Allowed local error of any segment position (length).
+    max_iterations_hint : int
+        Broyden iterations above which the next step is shortened.
+    """
+
+    def __init__(self, first_step: float, frame_interval: float, end_time: float,
+                 tolerance: float, max_iterations_hint: int = 12) -> None:
+        self.step = min(first_step, frame_interval)
+        self.frame_interval = frame_interval
+        self.frames_total = max(1, int(round(end_time / frame_interval)))
+        self.tolerance = tolerance
+        self.max_iterations_hint = max_iterations_hint
+        self.frame = 0  # index of the last frame reached
+        self.rejected = 0
+        self.last_error = float("nan")
+        self._just_rejected = False
+
+    @classmethod
+    def from_config(cls, cfg) -> AdaptiveSteps:
+        """The controller of an adaptive :class:`~flagellum.config.SimulationConfig`."""
+        interval = cfg.beat_period / cfg.output.per_beat
+        return cls(first_step=cfg.time_step, frame_interval=interval, end_time=cfg.end_time,
+                   tolerance=cfg.time.error_tolerance * cfg.length)
+
+    def _frame_time(self, j: int) -> float:
+        return j * self.frame_interval
+
+    def next_time(self, state: RodState) -> float:
+        """End time of the next step: ``t + h``, never past the next frame time."""
+        target = self._frame_time(self.frame + 1)
+        remaining = target - state.time
+        stretch = 1.0 if self._just_rejected else 1.2  # never stretch a step just shortened
+        if remaining <= stretch * self.step:
+            return target
+        if remaining < 2.0 * self.step:
+            return state.time + 0.5 * remaining  # two equal steps instead of a tiny one
+        return state.time + self.step
+
+    def error(self, before: RodState, after: RodState) -> float:
+        """Estimated local error (length) of the step ``before → after``, or NaN."""
+        if before.last_step <= 0.0 or before.previous_step <= 0.0:
+            return float("nan")
+        h = after.time - before.time
+        t0 = 0.0
+        t1 = -before.last_step
+        t2 = t1 - before.previous_step
+        x = h
+        l0 = (x - t1) * (x - t2) / ((t0 - t1) * (t0 - t2))
+        l1 = (x - t0) * (x - t2) / ((t1 - t0) * (t1 - t2))
+        l2 = (x - t0) * (x - t1) / ((t2 - t0) * (t2 - t1))
+        predicted = (l0 * before.positions + l1 * before.previous_positions
+                     + l2 * before.earlier_positions)
+        return MILNE_BDF2 * float(np.max(np.abs(after.positions - predicted)))
+
+    def accept(self, before: RodState, after: RodState, report: StepReport) -> bool:
+        """Accept or reject a step, and choose the next step size."""
+        h = after.time - before.time
+        err = self.error(before, after)
+        self.last_error = err
+        if math.isnan(err):
+            factor = 1.0
+        else:
+            ratio = err / self.tolerance
+            factor = 2.0 if ratio == 0.0 else min(2.0, max(0.2, 0.9 * ratio ** (-1.0 / 3.0)))
+            if ratio > 1.0:
+                self.rejected += 1
+                self.step = h * factor
+                self._just_rejected = True
+                return False
+        self._just_rejected = False
+        if report.iterations > self.max_iterations_hint or report.retries:
+            factor = min(factor, 0.7)
+        self.step = min(h * factor, self.frame_interval)
+        if math.isclose(after.time, self._frame_time(self.frame + 1), rel_tol=0, abs_tol=0):
+            self.frame += 1
+        return True
+
+    def saves(self, state: RodState) -> bool:
+        """Whether ``state`` is a frame (the controller lands exactly on frame times)."""
+        return state.time == self._frame_time(self.frame) and state.step > 0
+
+    def finished(self, state: RodState) -> bool:
+        """Whether the last frame has been reached."""
+        return self.frame >= self.frames_total
+
+    def fraction(self, state: RodState) -> float:
+        """Fraction of the run done."""
+        return min(1.0, state.time / (self.frames_total * self.frame_interval))
+
+    def state(self) -> dict[str, float]:
+        """Controller state for checkpoints."""
+        return {"step": self.step, "frame": self.frame, "rejected": self.rejected,
+                "just_rejected": int(self._just_rejected)}
+
+    def restore(self, values: dict[str, float]) -> None:
+        """Restore :meth:`state`."""
+        self.step = float(values["step"])
+        self.frame = int(values["frame"])
+        self.rejected = int(values["rejected"])
+        self._just_rejected = bool(int(values["just_rejected"]))
+
+
+def make_control(cfg):
+    """The step controller of a configuration."""
+    if cfg.time.adaptive:
+        return AdaptiveSteps.from_config(cfg)
+    return FixedSteps.from_config(cfg)
