@@ -63,7 +63,12 @@ def fill_free_space(
         far-field form is singular, else -1 (the correct tensors are finite there).
     """
     n = positions.shape[0]
-    out[:, :] = 0.0
+    # Every pair block is written in full below; only the self blocks need clearing
+    # (a full clear would double the memory traffic of the assembly).
+    for i in range(n):
+        for p in range(6):
+            for q in range(6):
+                out[6 * i + p, 6 * i + q] = 0.0
     pi = math.pi
     st = 1.0 / (6.0 * pi * mu * a)
     sr = 1.0 / (8.0 * pi * mu * a**3)
@@ -90,7 +95,7 @@ def fill_free_space(
                     singular = i * n + j
             if authors or r >= 2.0 * a:
                 if r == 0.0:
-                    continue
+                    continue  # singular: the caller raises, the buffer is discarded
                 c_i = (1.0 + 2.0 * a * a / (3.0 * r2)) / (8.0 * pi * mu * r)
                 c_ee = (1.0 - 2.0 * a * a / r2) / (8.0 * pi * mu * r)
                 d_i = -1.0 / (16.0 * pi * mu * r * r2)
