@@ -69,17 +69,24 @@ beat). The key names below are a public contract.
 
 ``[initial]``
     ``perturbation`` (float >= 0, default 1e-6)
-        Amplitude (radians) of the random initial perturbation.
+        Every segment's starting orientation is rotated by independent random
+        angles, uniform in ± perturbation (radians), about its d1 and d2 axes,
+        which breaks the exact planarity of a straight rod driven along d3;
+        0 gives the exactly symmetric start.
     ``seed`` (int >= 0, default 0)
         Seed of the random generator for the perturbation.
 
 ``[solver]``
     ``tolerance`` (float > 0, default 1e-6)
-        Convergence tolerance of the implicit step.
+        A step is accepted when every component of its residual (positions in
+        length units, orientation increments in radians) is below this.
     ``max_iterations`` (int > 0, default ``5 N``)
-        Newton iteration limit per step.
+        Broyden iteration budget per attempt of a step.
     ``jacobian`` (``"full"`` or ``"local"``, default ``"full"``)
-        Jacobian used by the Newton iteration.
+        Approximate Jacobian Broyden starts from: with the hydrodynamic coupling
+        of the current shape (``"full"``), or with isolated-sphere drag only
+        (``"local"``, as the thesis's appendix 10.3). The converged step does not
+        depend on it.
     ``max_retries`` (int >= 0, default 3)
         How many times a failed step is halved into sub-steps.
 

@@ -1,0 +1,118 @@
+"""Convergence study of the default time step (the time-to-solution issue).
+
+For each case the same configuration is run at the default step
+(``steps_per_beat`` = ``DEFAULT_STEPS_PER_BEAT``), at a step four times smaller,
+and at a fixed 400 steps per beat, for ``--beats`` beat cycles saved at 20
+frames per beat; the analysis (``flagellum.analysis.compute``) discards the first
+``--skip`` cycles and the runs are compared on
+
+* the first two POD modes of the signed curvature (relative L2 distance, sign
+  aligned), and their variance fractions (relative difference);
+* the beat type, the beat frequency and the mean swimming speed (relative).
+
+The acceptance criterion is 1 % for every relative number and the same beat
+type. Run ``python benchmarks/convergence.py``; results go to
+``benchmarks/convergence.json`` and are summarised in ``benchmarks/README.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+from flagellum.analysis import compute
+from flagellum.config import DEFAULT_STEPS_PER_BEAT, SimulationConfig
+from flagellum.simulation import simulate
+
+CASES = {
+    "S9_A15_k4pi": {"S": 9.0, "A": 15.0, "k": 4 * math.pi},
+    "S2_A5_k2pi": {"S": 2.0, "A": 5.0, "k": 2 * math.pi},
+}
+
+
+def run_case(drive: dict, steps_per_beat: int, beats: float, tensors: str):
+    """Simulate one case and return (dataset, wall seconds)."""
+    cfg = SimulationConfig(
+        fluid={"tensors": tensors},
+        driving={"S": [0, 0, drive["S"]], "A": [0, 0, drive["A"]], "k": [0, 0, drive["k"]]},
+        time={"steps_per_beat": steps_per_beat, "beat_cycles": beats},
+        output={"per_beat": 20},
+    )
+    t0 = time.perf_counter()
+    ds = simulate(cfg)
+    return ds, time.perf_counter() - t0
+
+
+def _write(ds, path: Path) -> Path:
+    ds.to_netcdf(path, engine="h5netcdf")
+    return path
+
+
+def compare(a, b) -> dict:
+    """Differences of analysis ``b`` relative to analysis ``a`` (the finer one)."""
+    out = {}
+    for i in range(2):
+        ma, mb = a.pod_signed.modes[i], b.pod_signed.modes[i]
+        d = min(np.linalg.norm(mb - ma), np.linalg.norm(mb + ma)) / np.linalg.norm(ma)
+        out[f"mode{i + 1}_rel_l2"] = float(d)
+        va, vb = a.pod_signed.variance_fraction[i], b.pod_signed.variance_fraction[i]
+        out[f"variance{i + 1}_rel"] = float(abs(vb - va) / va)
+    ra, rb = a.report, b.report
+    out["beat_type"] = [ra["beat_type"], rb["beat_type"]]
+    out["beat_frequency_rel"] = float(abs(rb["beat_frequency"] - ra["beat_frequency"])
+                                      / ra["beat_frequency"])
+    out["swimming_speed_rel"] = float(abs(rb["swimming_speed"] - ra["swimming_speed"])
+                                      / ra["swimming_speed"])
+    return out
+
+
+def main() -> int:
+    """Run the study."""
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--beats", type=float, default=60.0)
+    p.add_argument("--skip", type=float, default=40.0)
+    p.add_argument("--tensors", default="swan-brady")
+    p.add_argument("--cases", default=",".join(CASES))
+    p.add_argument("--out", default=str(Path(__file__).with_name("convergence.json")))
+    p.add_argument("--workdir", default="/tmp")
+    p.add_argument("--default", type=int, default=DEFAULT_STEPS_PER_BEAT,
+                   help="steps per beat to test as the default (default: the package's)")
+    args = p.parse_args()
+    default = args.default
+    results = {"date": time.strftime("%Y-%m-%d"), "beats": args.beats, "skip": args.skip,
+               "tensors": args.tensors, "default_steps_per_beat": default, "cases": {}}
+    for name in args.cases.split(","):
+        drive = CASES[name]
+        analyses = {}
+        seconds = {}
+        for spb in (default, 4 * default, 400):
+            ds, sec = run_case(drive, spb, args.beats, args.tensors)
+            path = _write(ds, Path(args.workdir) / f"convergence_{name}_{spb}.nc")
+            analyses[spb] = compute(path, skip_cycles=args.skip)
+            seconds[spb] = sec
+            print(f"{name} {spb:>4} steps/beat: {sec:6.1f} s, "
+                  f"{analyses[spb].report['beat_type']}", flush=True)
+        case = {"seconds": seconds,
+                "vs_4x_smaller": compare(analyses[4 * default], analyses[default]),
+                "vs_400_per_beat": compare(analyses[400], analyses[default]),
+                "4x_smaller_vs_400": compare(analyses[400], analyses[4 * default])}
+        rel = [v for k, v in case["vs_4x_smaller"].items() if k != "beat_type"]
+        rel += [v for k, v in case["vs_400_per_beat"].items() if k != "beat_type"]
+        same = (case["vs_4x_smaller"]["beat_type"][0] == case["vs_4x_smaller"]["beat_type"][1]
+                == case["vs_400_per_beat"]["beat_type"][0])
+        case["max_relative_difference"] = float(max(rel))
+        case["passes_1_percent"] = bool(max(rel) < 0.01 and same)
+        results["cases"][name] = case
+        print(json.dumps(case, indent=1), flush=True)
+    Path(args.out).write_text(json.dumps(results, indent=1))
+    print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
