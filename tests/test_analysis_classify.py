@@ -175,6 +175,9 @@ def test_classify_thresholds_are_honoured():
     }
     assert classify(rocking).label == "quasi-planar"
     assert classify({**feats, "subharmonic_fraction": 0.4}).label == "complex"
+    # a pattern spanning several beats (recurs better after 3 beats than after 1)
+    assert classify({**feats, "flatness": 0.5, "multi_cycle_gain": 0.06}).label == "complex"
+    assert classify({**feats, "flatness": 0.5, "multi_cycle_gain": 0.005}).label == "helical"
     assert classify({**feats, "cycles": 2}).label == "undetermined"
     assert classify({**feats, "amplitude_change": 0.5}).label == "undetermined"
     assert classify(feats, Criteria(planar_flatness=0.05)).label == "helical"

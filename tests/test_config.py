@@ -42,8 +42,8 @@ def test_defaults() -> None:
     assert c.driving.S == (0.0, 0.0, 9.0)
     assert c.driving.A == (0.0, 0.0, 15.0)
     assert c.driving.k == (0.0, 0.0, 12.566370614359172)
-    assert c.time.dt is None and c.time.steps_per_beat == DEFAULT_STEPS_PER_BEAT == 40
-    assert c.time_step == c.beat_period / 40
+    assert c.time.dt is None and c.time.steps_per_beat == DEFAULT_STEPS_PER_BEAT == 60
+    assert c.time_step == c.beat_period / 60
     assert c.time.steps is None and c.time.beat_cycles == 1.0
     assert not c.time.adaptive and c.time.driving_time == "start"
     undriven = SimulationConfig(driving={"S": [0, 0, 0]}, time={"steps": 3})
@@ -438,7 +438,7 @@ def test_step_count_run() -> None:
     assert c.time_step == 2e-7 and c.total_steps == 30
     assert c.end_time == pytest.approx(6e-6)
     c = SimulationConfig(time={"steps": 30})
-    assert c.end_time == pytest.approx(30 * c.beat_period / 40)
+    assert c.end_time == pytest.approx(30 * c.beat_period / 60)
 
 
 def test_underflowing_driving_frequency_means_no_period():

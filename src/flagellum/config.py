@@ -50,7 +50,7 @@ beat). The key names below are a public contract.
     ``steps_per_beat`` (int > 0)
         Fixed step ``period / steps_per_beat`` instead of ``dt``; giving both
         is an error; needs a driving period. When neither is given, driven runs
-        use ``steps_per_beat = DEFAULT_STEPS_PER_BEAT`` (40) and undriven runs
+        use ``steps_per_beat = DEFAULT_STEPS_PER_BEAT`` (60) and undriven runs
         ``dt = DEFAULT_DT`` (``"reference"``).
     ``steps`` (int > 0) or ``beat_cycles`` (float > 0)
         Run length as a number of steps, or as a number of periods of the
@@ -150,7 +150,7 @@ DEFAULT_DT: float | Literal["reference"] = "reference"
 #: Default ``[time] steps_per_beat`` of driven runs when neither ``dt`` nor
 #: ``steps_per_beat`` is given (chosen by the convergence study in
 #: ``benchmarks/convergence.py``; undriven runs fall back to :data:`DEFAULT_DT`).
-DEFAULT_STEPS_PER_BEAT: int = 40
+DEFAULT_STEPS_PER_BEAT: int = 60
 
 #: Run length (periods of the fastest driving component) when neither
 #: ``[time] steps`` nor ``[time] beat_cycles`` is given.

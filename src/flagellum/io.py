@@ -161,10 +161,9 @@ class TrajectoryWriter:
 
 
 def _variable(f, name: str, dims: tuple[str, ...], data: np.ndarray, **attrs) -> None:
-    kwargs = {}
-    if data.ndim >= 2 and data.size > 0:
-        kwargs = {"compression": "gzip", "compression_opts": 1, "shuffle": True}
-    v = f.create_variable(name, dims, data=data, **kwargs)
+    # Uncompressed: gzip saves under 20 % on float64 trajectories but triples the
+    # cost of each rewrite.
+    v = f.create_variable(name, dims, data=data)
     for key, value in attrs.items():
         v.attrs[key] = value
 

@@ -17,7 +17,9 @@ are set where they are are documented in ``docs/analysis.md``; in short:
    two POD modes with > 95 % of the variance, repeat every cycle and have
    spectral peaks only at the beat frequency and its harmonics; complex beats
    do not): two-mode variance ``>= pod2_min``, one-beat repeatability
-   ``>= repeat_min``, non-harmonic spectral fraction ``<= subharmonic_max``.
+   ``>= repeat_min``, non-harmonic spectral fraction ``<= subharmonic_max``, and
+   no pattern spanning several beats (the shape does not recur markedly better
+   after 2..6 beats than after one: gain ``< multi_cycle_max``).
 7. *Roll of the beat plane* (near-planar waveforms): no roll (activity below
    ``roll_min`` turns per beat) -> planar; a steady roll (reversal fraction
    ``<= reversal_max``, net ``>= roll_min``) -> rolling-planar; back-and-forth
@@ -54,6 +56,7 @@ class Criteria:
     pod2_min: float = 0.85
     repeat_min: float = 0.85
     subharmonic_max: float = 0.15
+    multi_cycle_max: float = 0.03
     roll_min: float = 0.02
     reversal_max: float = 0.2
     rocking_min_deg: float = 5.0
@@ -104,8 +107,9 @@ def classify(features: dict, criteria: Criteria | None = None) -> Classification
     features : dict
         Keys (None where not available): ``dimension`` (2 or 3), ``cycles``
         (beats analysed), ``shape_variation``, ``amplitude_change``,
-        ``flatness_change``, ``best_repeatability`` and ``best_period`` (over
-        1..max_period_cycles beats), ``repeatability`` (one beat), ``pod2``,
+        ``flatness_change``, ``best_repeatability`` (over 1..max_period_cycles
+        beats), ``repeatability`` (one beat), ``multi_cycle_gain`` (best
+        repeatability over 2..max_period_cycles beats minus the one-beat one), ``pod2``,
         ``subharmonic_fraction``, ``flatness`` (median sigma3/sigma2),
         ``roll_activity``, ``roll_rate`` (turns per beat), ``roll_reversal``,
         ``rocking_deg``, ``length_modulation`` (2D).
@@ -174,6 +178,12 @@ def classify(features: dict, criteria: Criteria | None = None) -> Classification
             False,
             c.subharmonic_max,
         ),
+        "multi_cycle_gain": (
+            f.get("multi_cycle_gain"),
+            c.multi_cycle_max,
+            False,
+            c.multi_cycle_max,
+        ),
     }
     simple_ok = {k: check(k, v, t, a) for k, (v, t, a, _) in simple_checks.items()}
     simple = all(v is not False for v in simple_ok.values())
@@ -190,7 +200,8 @@ def classify(features: dict, criteria: Criteria | None = None) -> Classification
     simple_txt = (
         f"two-mode variance {_fmt(f.get('pod2'))}, one-beat repeatability "
         f"{_fmt(f.get('repeatability'))}, non-harmonic power "
-        f"{_fmt(f.get('subharmonic_fraction'))}"
+        f"{_fmt(f.get('subharmonic_fraction'))}, gain in repeatability over several beats "
+        f"{_fmt(f.get('multi_cycle_gain'))}"
     )
 
     if dim == 2:

@@ -450,6 +450,8 @@ def compute(
     best_m = max(valid_rep, key=valid_rep.get) if valid_rep else None
     best_r = valid_rep[best_m] if best_m is not None else None
     period_cycles = next((m for m, r in valid_rep.items() if r >= crit.repeat_min), None)
+    later = [r for m, r in valid_rep.items() if m >= 2]
+    multi_gain = float(max(later) - rep1) if (later and rep1 is not None) else None
     half = t.size // 2
     amp_change = _amplitude_change(t, fluct, f_beat)
     flat_med = flat_change = None
@@ -563,6 +565,7 @@ def compute(
         "flatness_change": flat_change,
         "best_repeatability": best_r,
         "repeatability": rep1,
+        "multi_cycle_gain": multi_gain,
         "pod2": float(p_signed.cumulative[min(1, p_signed.cumulative.size - 1)]),
         "subharmonic_fraction": harm["subharmonic_fraction"],
         "flatness": flat_med,
@@ -622,6 +625,7 @@ def compute(
         "repeatability": rep1,
         "repeatability_by_cycles": {str(m): r for m, r in rep.items()},
         "repeat_period_cycles": period_cycles,
+        "multi_cycle_gain": multi_gain,
         "amplitude_change": amp_change,
         "length": length,
         "swimming_velocity": velocity,
