@@ -33,8 +33,9 @@ def _progress_bar(period: float | None):
         TextColumn("{task.fields[steps]} steps"),
         TextColumn("{task.fields[beats]}"),
         TimeElapsedColumn(),
-        TextColumn("left"),
+        TextColumn("elapsed,"),
         TimeRemainingColumn(),
+        TextColumn("left"),
         console=Console(stderr=True),
         transient=False,
     )
