@@ -152,3 +152,33 @@ def test_per_beat_output_times_exact():
     ds = simulate(cfg)
     np.testing.assert_allclose(ds.time.values, np.arange(6) * cfg.beat_period / 5, rtol=1e-14)
     assert (ds.iterations.values[1:] > 0).all()
+
+
+def test_approximate_jacobian_is_exact_for_frozen_mobility():
+    """The compiled Jacobian kernel equals finite differences of the residual with the
+    mobility frozen, and is close to the full Jacobian (the mobility changes slowly)."""
+    from flagellum.solver.jacobian import (
+        FrozenMobility,
+        approximate_jacobian,
+        finite_difference_jacobian,
+    )
+    from flagellum.solver.residual import StepResidual
+
+    cfg = small(time={"dt": 1e-4, "steps": 3}, initial={"perturbation": 1e-3})
+    stepper = build_stepper(cfg)
+    state = initial_state(cfg)
+    for k in range(1, 4):
+        state, _ = stepper.advance(state, k * 1e-4)
+    r = stepper.residual
+    x = np.concatenate([state.positions[0], 0.9 * state.increments.ravel(),
+                        state.constraint_forces.ravel()])
+    r.configure(x)
+    frozen = FrozenMobility(r.hydrodynamics.mobility(r.positions, r.tangents).copy())
+    fr = StepResidual(r.rod, frozen)
+    fr.prepare(r.old_quaternions, r.old_positions, r.older_positions, r.old_increments,
+               r.active_moments, r.coefficients)
+    analytic = approximate_jacobian(fr, x, frozen.matrix)
+    scale = np.abs(analytic).max()
+    assert np.abs(analytic - finite_difference_jacobian(fr, x)).max() < 1e-5 * scale
+    full = finite_difference_jacobian(r, x)
+    assert np.abs(analytic - full).max() < 1e-2 * scale
