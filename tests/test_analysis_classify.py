@@ -82,6 +82,23 @@ def test_helical_beats_of_different_ellipticity_are_helical():
         assert r["mean_abs_torsion"] > 0.3 * r["mean_curvature"]
 
 
+def test_looping_beat_planar_piece_by_piece_is_rolling_planar():
+    # thesis figs. 4.8, 7.3: rolling-planar beats that loop are 3D as a whole but keep
+    # their torsion in spikes between planar pieces
+    label, r = _label(sy.looping_wave(kink=60.0, roll=0.25, **FAST))
+    assert r["out_of_plane"] > 0.25 and r["torsion_free_fraction"] > 0.5
+    assert label == "rolling-planar", r["beat_type_reason"]
+    assert abs(r["torsion_sign_balance"]) > 0.9  # one-signed torsion, as in thesis fig. 7.3
+    # without orientations the roll of the head end comes from its best-fit plane
+    label, r = _label(sy.looping_wave(kink=60.0, roll=0.25, uneven=0.2, **FAST))
+    assert label == "rolling-planar" and r["head_roll_rate"] is None
+    assert r["proximal_roll_rate"] == pytest.approx(-0.25, abs=0.03)
+    # the same shape without roll is none of the thesis's simple types
+    assert _label(sy.looping_wave(kink=60.0, roll=0.0, **FAST))[0] == "complex"
+    # a helix has sustained torsion
+    assert _label(sy.helical_wave(**FAST))[1]["torsion_free_fraction"] < 0.05
+
+
 def test_flattened_helix_counts_as_near_planar():
     label, r = _label(sy.helical_wave(ellipticity=0.08, **FAST))
     assert r["out_of_plane"] < 0.25
@@ -178,6 +195,16 @@ def test_classify_thresholds_are_honoured():
     # a pattern spanning several beats (recurs better after 3 beats than after 1)
     assert classify({**feats, "flatness": 0.5, "multi_cycle_gain": 0.06}).label == "complex"
     assert classify({**feats, "flatness": 0.5, "multi_cycle_gain": 0.005}).label == "helical"
+    looping = {
+        **feats,
+        "flatness": 0.5,
+        "torsion_free_fraction": 0.4,
+        "local_roll_rate": -0.3,
+        "local_roll_reversal": 0.0,
+    }
+    assert classify(looping).label == "rolling-planar"
+    assert classify({**looping, "torsion_free_fraction": 0.05}).label == "helical"
+    assert classify({**looping, "local_roll_rate": 0.001}).label == "complex"
     assert classify({**feats, "cycles": 2}).label == "undetermined"
     assert classify({**feats, "amplitude_change": 0.5}).label == "undetermined"
     assert classify(feats, Criteria(planar_flatness=0.05)).label == "helical"

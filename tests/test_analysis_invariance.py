@@ -66,7 +66,7 @@ def test_roll_sign_is_about_the_swimming_direction():
 def test_time_origin_shift():
     base = analyze(sy.rolling_planar_wave(roll=0.2, **FAST))
     shifted = analyze(sy.rolling_planar_wave(roll=0.2, time_offset=123.37, **FAST))
-    _compare(base, shifted, rtol=5e-3, atol=1e-3)
+    _compare(base, shifted, rtol=5e-3, atol=0.01)  # sampled at other phases
     later = sy.rolling_planar_wave(roll=0.2, **FAST)
     later = Trajectory(later.time + 1e4, later.position, later.quaternion, dict(later.attrs))
     _compare(base, analyze(later))

@@ -13,6 +13,10 @@ are set where they are are documented in ``docs/analysis.md``; in short:
    (repeatability ``>= periodic_min`` for some whole number of beats).
 5. *Waveform shape*: out-of-plane extent ``sigma3/sigma2`` of the centreline
    about its best-fit plane; ``< planar_flatness`` is a (near-)planar waveform.
+   A 3D waveform with sustained torsion (torsion-free fraction
+   ``< torsion_free_min``) is helical; one that is planar piece by piece, its
+   torsion in spikes (thesis fig. 4.10, the looping beats of fig. 4.8), is
+   rolling-planar when its head end rolls steadily, complex otherwise.
 6. *Simplicity* (thesis ch. 4: planar, rolling-planar and helical beats have
    two POD modes with > 95 % of the variance, repeat every cycle and have
    spectral peaks only at the beat frequency and its harmonics; complex beats
@@ -57,6 +61,7 @@ class Criteria:
     repeat_min: float = 0.85
     subharmonic_max: float = 0.15
     multi_cycle_max: float = 0.03
+    torsion_free_min: float = 0.15
     roll_min: float = 0.02
     reversal_max: float = 0.2
     rocking_min_deg: float = 5.0
@@ -112,7 +117,9 @@ def classify(features: dict, criteria: Criteria | None = None) -> Classification
         repeatability over 2..max_period_cycles beats minus the one-beat one), ``pod2``,
         ``subharmonic_fraction``, ``flatness`` (median sigma3/sigma2),
         ``roll_activity``, ``roll_rate`` (turns per beat), ``roll_reversal``,
-        ``rocking_deg``, ``length_modulation`` (2D).
+        ``rocking_deg``, ``length_modulation`` (2D), ``torsion_free_fraction``
+        (fraction of the interior with ``|tau| < 0.25 mean(kappa)``),
+        ``local_roll_rate`` and ``local_roll_reversal`` (roll of the head end).
     criteria : Criteria, optional
         Thresholds (default :class:`Criteria`).
 
@@ -228,14 +235,47 @@ def classify(features: dict, criteria: Criteria | None = None) -> Classification
     planar_shape = check("flatness", flat, c.planar_flatness, False)
     conf_flat = _conf(flat, c.planar_flatness, c.planar_flatness)
     if not planar_shape:
-        label = "helical" if simple else "complex"
-        return Classification(
-            label,
-            min(conf_flat, simple_conf()),
+        head = (
             f"three-dimensional waveform (out-of-plane extent {_fmt(flat)} >= "
-            f"{c.planar_flatness:g}); {simple_txt}",
-            crit,
+            f"{c.planar_flatness:g})"
         )
+        if not simple:
+            return Classification(
+                "complex", min(conf_flat, simple_conf()), f"{head}; {simple_txt}", crit
+            )
+        free = f.get("torsion_free_fraction")
+        spiky = check("torsion_free_fraction", free, c.torsion_free_min, True)
+        conf_free = _conf(free or 0.0, c.torsion_free_min, c.torsion_free_min)
+        if not spiky:
+            return Classification(
+                "helical",
+                min(conf_flat, conf_free, simple_conf()),
+                f"{head} with sustained torsion (torsion-free fraction {_fmt(free)} < "
+                f"{c.torsion_free_min:g}); {simple_txt}",
+                crit,
+            )
+        # planar piece by piece, torsion in spikes: a looping beat; does it roll?
+        lrate = f.get("local_roll_rate")
+        lrev = f.get("local_roll_reversal")
+        rolls = check(
+            "abs_local_roll_rate", None if lrate is None else abs(lrate), c.roll_min, True
+        )
+        steady_local = check("local_roll_reversal", lrev, c.reversal_max, False)
+        txt = (
+            f"{head}, planar piece by piece (torsion-free fraction {_fmt(free)} >= "
+            f"{c.torsion_free_min:g}), head end rolling {_fmt(lrate)} turns per beat "
+            f"(reversal fraction {_fmt(lrev)})"
+        )
+        if rolls and steady_local:
+            conf = min(
+                conf_flat,
+                conf_free,
+                _conf(abs(lrate), c.roll_min, c.roll_min),
+                _conf(lrev, c.reversal_max, c.reversal_max),
+                simple_conf(),
+            )
+            return Classification("rolling-planar", conf, f"looping {txt}; {simple_txt}", crit)
+        return Classification("complex", min(conf_flat, conf_free), f"{txt}; {simple_txt}", crit)
 
     activity = f.get("roll_activity")
     rate = f.get("roll_rate")

@@ -532,8 +532,7 @@ class BeatPlane:
         over sqrt(N)); ``sigma[:, 2]`` is the RMS distance from the plane.
     degenerate : ndarray of bool, shape (T,)
         Frames whose plane is ill-defined (``sigma3 > 0.8 sigma2``, e.g. a circular
-        helix); there the normal closest to the previous frame's is chosen within
-        the two nearly equal principal directions.
+        helix); the followed normal there is mostly set by continuity.
     """
 
     centroid: np.ndarray
@@ -552,22 +551,32 @@ class BeatPlane:
         return self.sigma[:, 2] / np.maximum(self.sigma[:, 1], 1e-300)
 
 
-def beat_plane(points: np.ndarray, degenerate_ratio: float = 0.8) -> BeatPlane:
+def beat_plane(
+    points: np.ndarray, degenerate_ratio: float = 0.8, inertia: float = 0.25
+) -> BeatPlane:
     """Per-frame best-fit (beat) plane of 3D centrelines, followed continuously in time.
 
     The plane of each frame is spanned by the two leading principal directions of
     its centred points (the plane a microscope focused on the beat would film).
-    Orientation is made continuous: ``e1`` points from head to tail in the first
-    frame and then never flips by more than 90 degrees between frames, likewise
-    the normal ``n``. Sampling must resolve the roll (less than 90 degrees per
-    frame).
+    It is followed continuously: ``e1`` points from head to tail in the first
+    frame, and in every later frame the normal ``n`` minimises
+    ``n.C.n - mu (n.n_prev)**2`` (C the covariance of the frame's points,
+    ``mu = inertia * sigma2**2``), i.e. it is the best-fit normal when the plane
+    is well defined and stays close to the previous normal when it is not (two
+    nearly equal small principal extents, e.g. a helix), instead of jumping
+    between them; ``e1`` likewise. For a plane turning by theta per frame the
+    normal lags by about ``inertia/(1+inertia) * theta`` (constant for a steady
+    roll, so rates are unaffected). Sampling must resolve the roll (well under
+    90 degrees per frame).
 
     Parameters
     ----------
     points : ndarray, shape (T, N, 3)
         Centrelines, ideally evenly spaced in arclength (``Centreline.r``).
     degenerate_ratio : float
-        ``sigma3/sigma2`` above which the plane is treated as ill-defined.
+        ``sigma3/sigma2`` above which the plane is flagged as ill-defined.
+    inertia : float
+        Weight of continuity relative to the in-plane extent (0: pure best fit).
 
     Returns
     -------
@@ -581,31 +590,32 @@ def beat_plane(points: np.ndarray, degenerate_ratio: float = 0.8) -> BeatPlane:
     xc = x - centroid[:, None, :]
     _, sv, vt = np.linalg.svd(xc, full_matrices=False)
     sigma = sv / np.sqrt(n)
+    cov = np.einsum("tni,tnj->tij", xc, xc) / n
     axes = np.empty((t_count, 3, 3))
     degenerate = sigma[:, 2] > degenerate_ratio * np.maximum(sigma[:, 1], 1e-300)
     e1_prev = None
     n_prev = None
     for i in range(t_count):
-        e1 = vt[i, 0].copy()
-        if e1_prev is None:
+        if n_prev is None:
+            e1, nrm = vt[i, 0].copy(), vt[i, 2].copy()
             if np.dot(x[i, -1] - x[i, 0], e1) < 0:
                 e1 = -e1
-        elif np.dot(e1, e1_prev) < 0:
-            e1 = -e1
-        nrm = vt[i, 2].copy()
-        if degenerate[i] and n_prev is not None:
-            a, b = vt[i, 1], vt[i, 2]
-            cand = np.dot(n_prev, a) * a + np.dot(n_prev, b) * b
-            if np.linalg.norm(cand) > 1e-8:
-                nrm = cand / np.linalg.norm(cand)
-        # make n exactly orthogonal to e1 (it is, up to round-off, except when degenerate)
-        nrm = nrm - np.dot(nrm, e1) * e1
-        nrm /= np.linalg.norm(nrm)
-        if n_prev is None:
             if nrm[np.argmax(np.abs(nrm))] < 0:
                 nrm = -nrm
-        elif np.dot(nrm, n_prev) < 0:
-            nrm = -nrm
+        else:
+            mu = inertia * sigma[i, 1] ** 2
+            _, vec = np.linalg.eigh(cov[i] - mu * np.outer(n_prev, n_prev))
+            nrm = vec[:, 0]
+            if np.dot(nrm, n_prev) < 0:
+                nrm = -nrm
+            proj = np.eye(3) - np.outer(nrm, nrm)
+            m1 = proj @ (cov[i] + mu * np.outer(e1_prev, e1_prev)) @ proj
+            _, vec = np.linalg.eigh(m1)
+            e1 = vec[:, 2]
+            if np.dot(e1, e1_prev) < 0:
+                e1 = -e1
+        e1 = e1 - np.dot(e1, nrm) * nrm
+        e1 /= np.linalg.norm(e1)
         e2 = np.cross(nrm, e1)
         axes[i] = (e1, e2, nrm)
         e1_prev, n_prev = e1, nrm

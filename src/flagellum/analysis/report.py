@@ -26,6 +26,7 @@ __all__ = ["MIN_FRAMES", "Analysis", "analyze", "compute", "load", "repeatabilit
 
 MIN_FRAMES = 8
 END_MARGIN = 0.1
+TORSION_FREE_LEVEL = 0.25
 N_POD_REPORTED = 6
 N_REPEAT_MODES = 8
 
@@ -506,19 +507,32 @@ def compute(
         roll = swim.roll_angle(plane.normal, plane.axes[:, 0], fwd, smooth=width)
         roll_stats = swim.roll_statistics(t, roll, beat_period)
     head_roll_rate = head_d3_freq = None
+    head_stats: dict = {}
     if traj.quaternion is not None and beat_period and has_beat:
         d3 = geo.quaternion_to_matrix(traj.quaternion[win, 0])[:, :, 2]
         phi_d3 = swim.roll_angle(d3, plane.axes[:, 0], fwd, smooth=width)
-        tc = t - t.mean()
-        head_roll_rate = (
-            float(tc @ (phi_d3 - phi_d3.mean()) / (tc @ tc)) * beat_period / (2 * np.pi)
-        )
+        head_stats = swim.roll_statistics(t, phi_d3, beat_period)
+        head_roll_rate = head_stats["rate"]
         d3t = swim.transverse(d3, fwd)
         if np.max(np.std(d3t, axis=0)) > 1e-3:  # d3 moves (not a fixed beat plane)
             fq, pw = spec.power_spectrum(d3t, dt)
             spectra["head_d3"] = _unit_normalised(fq, pw, f_ref)
             pk = spec.peak_frequency(fq, pw, fmin=1.0 / duration)
             head_d3_freq = pk / f_ref if pk else None
+    # roll of the head end: the material d3 of the head when orientations exist, else the
+    # best-fit plane of the proximal third of the centreline (for waveforms that are
+    # planar piece by piece but not as a whole: looping rolling-planar beats)
+    prox_stats: dict = {}
+    if plane is not None and has_beat and beat_period:
+        near = cl.s <= cl.s[-1] / 3.0
+        prox = geo.beat_plane(cl.r[:, near])
+        phi_p = swim.roll_angle(prox.normal, plane.axes[:, 0], fwd, smooth=width)
+        prox_stats = swim.roll_statistics(t, phi_p, beat_period)
+    local_stats = head_stats or prox_stats
+    torsion_free = None
+    if tau is not None:
+        kbar = float(np.mean(kappa[:, inner]))
+        torsion_free = float(np.mean(np.abs(tau[:, inner]) < TORSION_FREE_LEVEL * kbar))
     roll_direction = None
     if roll_stats["activity"] is not None:
         if roll_stats["activity"] < crit.roll_min:
@@ -574,6 +588,9 @@ def compute(
         "roll_reversal": roll_stats["reversal"],
         "rocking_deg": roll_stats["rocking_deg"],
         "length_modulation": length_mod if dim == 2 else None,
+        "torsion_free_fraction": torsion_free,
+        "local_roll_rate": local_stats.get("rate"),
+        "local_roll_reversal": local_stats.get("reversal"),
     }
     result = classify(features, crit)
 
@@ -640,11 +657,15 @@ def compute(
         "roll_direction": roll_direction,
         "rocking_amplitude_deg": roll_stats["rocking_deg"],
         "head_roll_rate": head_roll_rate,
+        "head_roll_reversal": head_stats.get("reversal"),
+        "proximal_roll_rate": prox_stats.get("rate"),
+        "proximal_roll_reversal": prox_stats.get("reversal"),
         "head_d3_frequency": head_d3_freq,
         "head_oscillations_per_beat": head_osc,
         "mean_curvature": mean_kappa,
         "mean_abs_torsion": mean_abs_tau,
         "torsion_sign_balance": tau_balance,
+        "torsion_free_fraction": torsion_free,
         "out_of_plane": flat_med,
         "out_of_plane_extent": (
             float(np.median(plane.sigma[:, 2]) / length) if plane is not None else None

@@ -17,7 +17,7 @@ be written with :func:`write_trajectory` and read back by ``flagellum analyze``.
 
 Available waveforms: :func:`planar_wave`, :func:`rolling_planar_wave`,
 :func:`helical_wave`, :func:`quasi_planar_wave`, :func:`complex_wave`,
-:func:`rigid_helix`, and :func:`custom_wave` for any ``Omega(s, t)``;
+:func:`looping_wave`, :func:`rigid_helix`, and :func:`custom_wave` for any ``Omega(s, t)``;
 :func:`project_2d` makes a microscope view of any of them.
 """
 
@@ -35,6 +35,7 @@ __all__ = [
     "custom_wave",
     "helical_wave",
     "integrate_frames",
+    "looping_wave",
     "planar_wave",
     "project_2d",
     "quasi_planar_wave",
@@ -356,6 +357,57 @@ def rolling_planar_wave(
     {common}
     """
     return planar_wave(amplitude, wavenumber, roll=roll, **kwargs)
+
+
+@_doc
+def looping_wave(
+    amplitude: float = 8.0,
+    wavenumber: float = 2 * np.pi,
+    kink: float = 60.0,
+    roll: float = 0.25,
+    sharpness: float = 8.0,
+    **kwargs,
+) -> Trajectory:
+    """A rolling beat that is planar piece by piece but not as a whole.
+
+    Like the thesis's looping rolling-planar beats (figs. 4.8, 7.3): each bend
+    of a planar travelling wave lies in its own plane, the next one turned by
+    ``kink`` degrees about the tangent at the inflection point between them, so
+    that the torsion is concentrated in travelling spikes of one sign while the
+    rest of the filament is torsion-free. Built from ``Omega3 = A cos(k s -
+    omega t)`` and a twist ``Omega1`` made of narrow bumps at the zeros of Omega3,
+    each integrating to ``kink``; the whole filament rolls at ``roll`` turns per
+    beat about +x.
+
+    Parameters
+    ----------
+    amplitude, wavenumber : float
+        As in :func:`planar_wave`.
+    kink : float
+        Turn of the bending plane at each inflection point, degrees.
+    roll : float
+        Roll rate about +x, turns per beat.
+    sharpness : float
+        Concentration of the twist bumps (von Mises parameter).
+    **kwargs
+        Keywords of :func:`custom_wave` (not ``roll``):
+    {common}
+    """
+    from scipy.special import i0
+
+    omega = kwargs.pop("omega", 2 * np.pi)
+    period = 2 * np.pi / omega
+    beta = np.deg2rad(kink)
+
+    def fn(s: np.ndarray, t: np.ndarray) -> np.ndarray:
+        phase = wavenumber * s - omega * t
+        out = np.zeros(np.broadcast_shapes(s.shape, t.shape) + (3,))
+        out[..., 2] = amplitude * np.cos(phase)
+        bumps = np.exp(-sharpness * np.cos(2 * phase)) / i0(sharpness)  # mean 1, at cos = 0
+        out[..., 0] = beta * wavenumber / np.pi * bumps
+        return out
+
+    return custom_wave(fn, omega=omega, roll=lambda t: 2 * np.pi * roll * t / period, **kwargs)
 
 
 @_doc
