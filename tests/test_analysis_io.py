@@ -122,3 +122,20 @@ def test_from_array_with_frame_rate():
     )
     np.testing.assert_allclose(np.diff(tr.time), 1 / 200)
     assert tr.drive_frequency() == 5.0 and tr.ndim == 2
+
+
+def test_tracker_style_file_with_valid_flags(tmp_path, wave):
+    pos = wave.position[..., :2].copy()
+    valid = np.ones(wave.n_frames, dtype=np.int8)
+    valid[3] = 0
+    pos[5] = np.nan  # a rejected frame
+    ds = xr.Dataset(
+        {"position": (("time", "point", "xy"), pos), "valid": (("time",), valid)},
+        coords={"time": ("time", wave.time, {"units": "s"})},
+        attrs={"fps": 8.0, "producer": "flagellum track"},
+    )
+    path = tmp_path / "track.nc"
+    ds.to_netcdf(path, engine="h5netcdf")
+    back = read_trajectory(path)
+    assert back.n_frames == wave.n_frames - 2 and back.ndim == 2
+    assert 3 not in np.searchsorted(wave.time, back.time)

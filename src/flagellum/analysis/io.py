@@ -5,7 +5,8 @@ The analysis only needs two root-group variables, ``time`` (T,) and
 so simulation output (``docs/trajectory-format.md``), tracker output and other
 people's NetCDF-4 / HDF5 / NetCDF-3 files all go through the same code.
 Everything else (``quaternion``, attributes such as ``drive_frequency``) is
-optional.
+optional; frames with non-finite values, or with ``valid = 0`` where a ``valid``
+(T,) variable exists (the tracker's quality flag), are dropped.
 """
 
 from __future__ import annotations
@@ -236,8 +237,9 @@ def _read_h5(path: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
                 f"Root-group variables found: {sorted(names) or 'none'}."
             )
         data = {"time": f["time"][()], "position": f["position"][()]}
-        if "quaternion" in names:
-            data["quaternion"] = f["quaternion"][()]
+        for opt in ("quaternion", "valid"):
+            if opt in names:
+                data[opt] = f[opt][()]
         attrs = {k: _plain(v) for k, v in f.attrs.items() if not k.startswith("_")}
     return data, attrs
 
@@ -261,7 +263,9 @@ def _read_xarray(path: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
                 "analysis needs 'time' and 'position' (frames, points, 2 or 3)."
             )
         data = {
-            k: np.asarray(ds[k].values) for k in ("time", "position", "quaternion") if k in names
+            k: np.asarray(ds[k].values)
+            for k in ("time", "position", "quaternion", "valid")
+            if k in names
         }
         attrs = {k: _plain(v) for k, v in ds.attrs.items() if not k.startswith("_")}
     return data, attrs
@@ -311,8 +315,12 @@ def read_trajectory(path: str | os.PathLike) -> Trajectory:
                 quat = None
         except TrajectoryError:
             quat = None
-    # a simulation that is still running may have fewer valid frames than allocated
+    # a simulation that is still running may have fewer valid frames than allocated, and
+    # a tracker marks the frames it rejected (NaN positions, or ``valid`` = 0)
     ok = np.isfinite(time) & np.all(np.isfinite(position), axis=(1, 2))
+    valid = data.get("valid")
+    if valid is not None and np.shape(valid) == time.shape:
+        ok &= np.asarray(valid).astype(bool)
     if not np.all(ok):
         keep = np.flatnonzero(ok)
         if keep.size == 0:
