@@ -248,7 +248,8 @@ def accumulation_height(
 
     The head height is averaged over each beat (one-period moving average,
     sampled every half period). The swimmer has settled when, over the last
-    ``window_cycles`` beats, the averaged height neither drifts (least-squares
+    ``window_cycles`` beats (or the last third of the record, if longer), the
+    averaged height neither drifts (least-squares
     change over the window) nor scatters (peak-to-peak) by more than
     ``tolerance * L``, and stays above ``contact * L`` (2a for the thesis's
     a = L/100, where its hydrodynamics stop being valid: a swimmer that low is in
@@ -274,9 +275,12 @@ def accumulation_height(
         Why (or why not).
     """
     tk, hk = cycle_samples(time, height, period)
-    use = tk >= tk[-1] - window_cycles * period
-    if (time[-1] - time[0]) < (window_cycles + 1) * period or use.sum() < 4:
+    if (time[-1] - time[0]) < (window_cycles + 1) * period:
         return None, f"record shorter than {window_cycles + 1:g} beats: cannot tell if settled"
+    window_cycles = max(window_cycles, (time[-1] - time[0]) / period / 3.0)
+    use = tk >= tk[-1] - window_cycles * period
+    if use.sum() < 4:
+        return None, "too few beats to tell if settled"
     t, h = tk[use], hk[use]
     tc = t - t.mean()
     drift = abs(float(tc @ (h - h.mean()) / (tc @ tc))) * (t[-1] - t[0])
@@ -285,12 +289,13 @@ def accumulation_height(
         return None, f"head within {contact:g} L of the wall: in contact, not accumulated"
     if drift > tolerance * length:
         return None, (
-            f"height still drifting by {drift / length:.3f} L over the last {window_cycles:g} beats"
+            f"height still drifting by {drift / length:.3f} L over the last "
+            f"{window_cycles:.3g} beats"
         )
     if spread > 2 * tolerance * length:
         return None, f"height fluctuating by {spread / length:.3f} L over the last beats"
     return float(h.mean() / length), (
         f"settled: drift {drift / length:.4f} L and spread "
         f"{spread / length:.4f} L over the last "
-        f"{window_cycles:g} beats"
+        f"{window_cycles:.3g} beats"
     )
