@@ -241,7 +241,7 @@ def accumulation_height(
     period: float,
     length: float,
     window_cycles: float = 5.0,
-    tolerance: float = 0.02,
+    tolerance: float = 0.01,
     contact: float = 0.02,
 ) -> tuple[float | None, str]:
     """Height at which a swimmer settles above a wall, if it has settled.
@@ -249,11 +249,11 @@ def accumulation_height(
     The head height is averaged over each beat (one-period moving average,
     sampled every half period). The swimmer has settled when, over the last
     ``window_cycles`` beats (or the last third of the record, if longer), the
-    averaged height neither drifts (least-squares
-    change over the window) nor scatters (peak-to-peak) by more than
-    ``tolerance * L``, and stays above ``contact * L`` (2a for the thesis's
-    a = L/100, where its hydrodynamics stop being valid: a swimmer that low is in
-    contact, not accumulated).
+    averaged height neither drifts (least-squares change over the window) by
+    more than ``tolerance * L`` (L/100, the filament radius a of the thesis) nor
+    scatters (peak-to-peak) by more than twice that, and stays above
+    ``contact * L`` (2a, where the thesis's hydrodynamics stop being valid: a
+    swimmer that low is in contact, not accumulated).
 
     Parameters
     ----------
