@@ -21,6 +21,20 @@ CASES = [
     ("helical", 12, 20, K4, 40, 20, True, "", "helical", "fig. 4.7c"),
     ("complex", 15, 20, K4, 50, 30, False, "", "complex", "fig. 4.7d"),
     ("rolling", 7, 18, K2, 50, 30, False, "", "rolling-planar", "fig. 7.3"),
+    # near a wall, with the published (authors') tensors: accumulates near 0.2 L and
+    # switches to a quasi-planar beat (thesis 7.2, figs. 7.1-7.3)
+    (
+        "quasi-planar",
+        9,
+        12,
+        K4,
+        100,
+        60,
+        False,
+        '[fluid]\ntensors = "authors"\nwall_height = 0.2\n',
+        "quasi-planar",
+        "fig. 7.1",
+    ),
 ]
 
 
@@ -54,3 +68,9 @@ def test_thesis_parameters_give_thesis_labels(tmp_path, case):
     assert report["beat_frequency"] == pytest.approx(1.0, abs=0.01)
     if label == "helical":  # pulsing (thesis fig. 4.9): about two head oscillations per beat
         assert 1.5 < report["head_oscillations_per_beat"] < 2.5
+    if label == "rolling-planar":  # the roll keeps its direction, the torsion its sign
+        assert report["head_roll_reversal"] < 0.05
+        assert abs(report["torsion_sign_balance"]) > 0.8
+    if label == "quasi-planar":  # the roll alternates, and the swimmer stays near 0.2 L
+        assert report["roll_direction"] == "alternating"
+        assert 0.15 < report["height_end"] < 0.25
