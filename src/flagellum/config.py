@@ -62,10 +62,12 @@ beat). The key names below are a public contract.
         position stays below ``error_tolerance · L``; ``dt``/``steps_per_beat`` set the
         first step, frames come from ``[output] per_beat`` (required), and ``steps``
         cannot be used (give ``beat_cycles``).
-    ``driving_time`` (``"start"`` or ``"end"``, default ``"start"``)
+    ``driving_time`` (``"start"`` or ``"end"``; default ``"start"``, or ``"end"`` when
+    ``adaptive``)
         Evaluate the active moments at the start of each step, as the reference
         solver does (a lag of one step: first order in time), or at its end, where
-        the implicit equations hold (second order; recommended with ``adaptive``).
+        the implicit equations hold (second order; the adaptive controller's error
+        estimate needs it).
 
 ``[initial]``
     ``perturbation`` (float >= 0, default 1e-6)
@@ -683,7 +685,9 @@ class TimeConfig(_Section):
     driving_time : {"start", "end"}
         When in a step the active moments are evaluated: at its start (the
         reference solver and the thesis; a first-order lag of one step) or at its
-        end, the time the implicit equations hold at (second order).
+        end, the time the implicit equations hold at (second order). Resolved by
+        :class:`SimulationConfig`: ``"start"`` for fixed steps, ``"end"`` for
+        adaptive ones.
     """
 
     _section: ClassVar[str] = "time"
@@ -694,7 +698,7 @@ class TimeConfig(_Section):
     beat_cycles: float | None = None
     adaptive: bool = False
     error_tolerance: float = 1e-4
-    driving_time: Literal["start", "end"] = "start"
+    driving_time: Literal["start", "end"] | None = None
 
 
 class InitialConfig(_Section):
@@ -884,6 +888,8 @@ class SimulationConfig(BaseModel):
                 tim = tim.model_copy(update={"steps_per_beat": DEFAULT_STEPS_PER_BEAT})
             else:
                 tim = tim.model_copy(update={"dt": DEFAULT_DT})
+        if tim.driving_time is None:
+            tim = tim.model_copy(update={"driving_time": "end" if tim.adaptive else "start"})
         if tim.adaptive:
             if out.per_beat is None:
                 raise ConfigError("[time] adaptive = true needs [output] per_beat: an adaptive "

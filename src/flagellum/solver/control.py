@@ -16,7 +16,8 @@ which one it has:
   is scaled by ``0.9 (1/E)^{1/3}`` within ``[0.2, 2]`` (2 keeps the
   variable-step BDF2 zero-stable), and shrunk when Broyden needed many
   iterations. Steps never cross a frame time, so frames are at exactly
-  ``j T / P``.
+  ``j T / P``, and never go below the reference step ``μΔL⁴/K_B`` (accepted there
+  whatever the estimate, so a run cannot stall).
 """
 
 from __future__ import annotations
@@ -124,13 +125,20 @@ class AdaptiveSteps:
         End of the run (time).
     tolerance : float
         Allowed local error of any segment position (length).
+    min_step : float
+        Smallest step (time) the controller takes; a step at this size is accepted
+        whatever its error estimate (and counted in ``floor_steps``), so a run can
+        never stall. Default: no floor.
     max_iterations_hint : int
         Broyden iterations above which the next step is shortened.
     """
 
     def __init__(self, first_step: float, frame_interval: float, end_time: float,
-                 tolerance: float, max_iterations_hint: int = 12) -> None:
-        self.step = min(first_step, frame_interval)
+                 tolerance: float, min_step: float = 0.0,
+                 max_iterations_hint: int = 12) -> None:
+        self.min_step = min(min_step, frame_interval)
+        self.floor_steps = 0
+        self.step = max(min(first_step, frame_interval), self.min_step)
         self.frame_interval = frame_interval
         self.frames_total = max(1, int(round(end_time / frame_interval)))
         self.tolerance = tolerance
@@ -145,7 +153,8 @@ class AdaptiveSteps:
         """The controller of an adaptive :class:`~flagellum.config.SimulationConfig`."""
         interval = cfg.beat_period / cfg.output.per_beat
         return cls(first_step=cfg.time_step, frame_interval=interval, end_time=cfg.end_time,
-                   tolerance=cfg.time.error_tolerance * cfg.length)
+                   tolerance=cfg.time.error_tolerance * cfg.length,
+                   min_step=cfg.reference_dt)
 
     def _frame_time(self, j: int) -> float:
         return j * self.frame_interval
@@ -187,15 +196,17 @@ class AdaptiveSteps:
         else:
             ratio = err / self.tolerance
             factor = 2.0 if ratio == 0.0 else min(2.0, max(0.2, 0.9 * ratio ** (-1.0 / 3.0)))
-            if ratio > 1.0:
+            if ratio > 1.0 and h > self.min_step * (1.0 + 1e-9):
                 self.rejected += 1
-                self.step = h * factor
+                self.step = max(h * factor, self.min_step)
                 self._just_rejected = True
                 return False
+            if ratio > 1.0:
+                self.floor_steps += 1
         self._just_rejected = False
         if report.iterations > self.max_iterations_hint or report.retries:
             factor = min(factor, 0.7)
-        self.step = min(h * factor, self.frame_interval)
+        self.step = min(max(h * factor, self.min_step), self.frame_interval)
         if math.isclose(after.time, self._frame_time(self.frame + 1), rel_tol=0, abs_tol=0):
             self.frame += 1
         return True
@@ -215,7 +226,7 @@ class AdaptiveSteps:
     def state(self) -> dict[str, float]:
         """Controller state for checkpoints."""
         return {"step": self.step, "frame": self.frame, "rejected": self.rejected,
-                "just_rejected": int(self._just_rejected)}
+                "just_rejected": int(self._just_rejected), "floor_steps": self.floor_steps}
 
     def restore(self, values: dict[str, float]) -> None:
         """Restore :meth:`state`."""
@@ -223,6 +234,7 @@ class AdaptiveSteps:
         self.frame = int(values["frame"])
         self.rejected = int(values["rejected"])
         self._just_rejected = bool(int(values["just_rejected"]))
+        self.floor_steps = int(values["floor_steps"])
 
 
 def make_control(cfg):
