@@ -1,0 +1,64 @@
+"""End-to-end command-line timings of the time-to-solution targets.
+
+Each workload is ``flagellum simulate CONFIG -o RUN.nc`` on the defaults but for the
+driving (and the wall), 100 beat cycles, timed in a fresh process after one earlier
+run (compiled code from numba's cache). Prints one JSON line a run: wall seconds,
+the child's CPU seconds and the load average (other jobs inflate wall times).
+
+    python benchmarks/targets.py [--tensors swan-brady,authors] [--beats 100]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import shutil
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+WORKLOADS = {
+    "S9_A15_k4pi_free": ("[driving]\nS = [0.0, 0.0, 9.0]\nA = [0.0, 0.0, 15.0]\n"
+                         "k = [0.0, 0.0, 12.566370614359172]\n"),
+    "S2_A5_k2pi_free": ("[driving]\nS = [0.0, 0.0, 2.0]\nA = [0.0, 0.0, 5.0]\n"
+                        "k = [0.0, 0.0, 6.283185307179586]\n"),
+    "S9_A12_k4pi_wall_1.5L": ("[driving]\nS = [0.0, 0.0, 9.0]\nA = [0.0, 0.0, 12.0]\n"
+                              "k = [0.0, 0.0, 12.566370614359172]\n"),
+}
+
+
+def main() -> int:
+    """Run the workloads and print their timings."""
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--tensors", default="swan-brady,authors")
+    p.add_argument("--beats", type=float, default=100.0)
+    args = p.parse_args()
+    exe = shutil.which("flagellum") or "flagellum"
+    work = Path(tempfile.mkdtemp(prefix="flagellum-targets-"))
+    for tensors in args.tensors.split(","):
+        for name, driving in WORKLOADS.items():
+            wall = "wall_height = 1.5\n" if "wall" in name else ""
+            cfg = work / f"{name}_{tensors}.toml"
+            cfg.write_text(f'[fluid]\ntensors = "{tensors}"\n{wall}{driving}'
+                           f"[time]\nbeat_cycles = {args.beats}\n")
+            out = work / f"{name}_{tensors}.nc"
+            cmd = [exe, "simulate", str(cfg), "-o", str(out), "-q"]
+            subprocess.run(cmd, capture_output=True, check=True)  # warm numba's cache
+            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            t0 = time.perf_counter()
+            done = subprocess.run(cmd, capture_output=True, text=True, check=True)
+            seconds = time.perf_counter() - t0
+            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+            print(json.dumps({"workload": name, "tensors": tensors, "wall_s": round(seconds, 2),
+                              "cpu_s": round(cpu, 2), "load": round(os.getloadavg()[0], 2),
+                              "result": done.stderr.strip().splitlines()[-1]}), flush=True)
+    shutil.rmtree(work)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
