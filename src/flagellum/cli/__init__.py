@@ -13,8 +13,19 @@ app = typer.Typer(
 )
 
 
+def _version(value: bool) -> None:
+    if value:
+        from flagellum import __version__
+
+        typer.echo(f"flagellum {__version__}")
+        raise typer.Exit()
+
+
 @app.callback()
-def _root() -> None:
+def _root(
+    version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                 help="Print the version and exit."),
+) -> None:
     """Elastohydrodynamics of beating flagella: simulate, analyse, track."""
 
 
