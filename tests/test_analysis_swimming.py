@@ -100,3 +100,19 @@ def test_moving_average_and_cycle_samples():
     tk, xk = swim.cycle_samples(t, np.sin(2 * np.pi * t), 1.0)
     np.testing.assert_allclose(xk, 0.0, atol=1e-12)
     assert np.all(np.diff(tk) > 0)
+
+
+def test_steady_slow_descent_is_not_accumulation():
+    """A swimmer descending steadily by 4e-5 L per beat has not settled, even though it
+    moves less than L/100 over the judged window (found on a 150-beat wall run)."""
+    from flagellum.analysis.swimming import accumulation_height
+
+    period = 1.0
+    t = np.arange(0, 100, 0.05)
+    wobble = 0.005 * np.sin(2 * np.pi * t / period)
+    descending = 1.5 - 4e-5 * t + wobble
+    h, reason = accumulation_height(t, descending, period, 1.0)
+    assert h is None and "drifting" in reason
+    settling = 0.2 + 0.3 * np.exp(-t / 8.0) + wobble
+    h, reason = accumulation_height(t, settling, period, 1.0)
+    assert h == pytest.approx(0.2, abs=1e-3) and "settled" in reason

@@ -235,6 +235,12 @@ def wall_angle(normal: np.ndarray) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(np.abs(n[:, 2]) / np.linalg.norm(n, axis=1), 0, 1)))
 
 
+def _slope(t: np.ndarray, h: np.ndarray) -> float:
+    """Least-squares slope of ``h(t)``."""
+    tc = t - t.mean()
+    return float(tc @ (h - h.mean()) / (tc @ tc))
+
+
 def accumulation_height(
     time: np.ndarray,
     height: np.ndarray,
@@ -243,6 +249,7 @@ def accumulation_height(
     window_cycles: float = 5.0,
     tolerance: float = 0.01,
     contact: float = 0.02,
+    rate_tolerance: float = 2e-5,
 ) -> tuple[float | None, str]:
     """Height at which a swimmer settles above a wall, if it has settled.
 
@@ -250,8 +257,12 @@ def accumulation_height(
     sampled every half period). The swimmer has settled when, over the last
     ``window_cycles`` beats (or the last third of the record, if longer), the
     averaged height neither drifts (least-squares change over the window) by
-    more than ``tolerance * L`` (L/100, the filament radius a of the thesis) nor
-    scatters (peak-to-peak) by more than twice that, and stays above
+    more than ``tolerance * L`` (L/100, the filament radius a of the thesis) nor,
+    unless the drift is dying out (the later half of the window drifting at most
+    half as fast as the earlier), at a rate above ``rate_tolerance * L`` per beat (a
+    swimmer still descending steadily by 4e-5 L per beat has not settled, however
+    short the window), nor scatters
+    (peak-to-peak) by more than twice ``tolerance * L``, and stays above
     ``contact * L`` (2a, where the thesis's hydrodynamics stop being valid: a
     swimmer that low is in contact, not accumulated).
 
@@ -264,7 +275,7 @@ def accumulation_height(
         Beat period.
     length : float
         Filament length L.
-    window_cycles, tolerance, contact : float
+    window_cycles, tolerance, contact, rate_tolerance : float
         See above.
 
     Returns
@@ -292,6 +303,19 @@ def accumulation_height(
             f"height still drifting by {drift / length:.3f} L over the last "
             f"{window_cycles:.3g} beats"
         )
+    beats = (t[-1] - t[0]) / period
+    rate = drift / beats
+    if rate > rate_tolerance * length:
+        # a drift faster than rate_tolerance is allowed only while it dies out (an
+        # approach to a settling height): the later half must drift at most half as fast
+        half = len(t) // 2
+        early, late = _slope(t[:half], h[:half]), _slope(t[half:], h[half:])
+        if not abs(late) <= 0.5 * abs(early):
+            return None, (
+                f"height still drifting at {rate / length:.2e} L per beat over the last "
+                f"{window_cycles:.3g} beats, not slowing down (settled means below "
+                f"{rate_tolerance:g} L per beat, or a drift that dies out)"
+            )
     if spread > 2 * tolerance * length:
         return None, f"height fluctuating by {spread / length:.3f} L over the last beats"
     return float(h.mean() / length), (
