@@ -16,6 +16,7 @@ import os
 import resource
 import shutil
 import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -36,7 +37,8 @@ def main() -> int:
     p.add_argument("--tensors", default="swan-brady,authors")
     p.add_argument("--beats", type=float, default=100.0)
     args = p.parse_args()
-    exe = shutil.which("flagellum") or "flagellum"
+    beside = Path(sys.executable).with_name("flagellum")
+    exe = str(beside) if beside.exists() else (shutil.which("flagellum") or "flagellum")
     work = Path(tempfile.mkdtemp(prefix="flagellum-targets-"))
     for tensors in args.tensors.split(","):
         for name, driving in WORKLOADS.items():

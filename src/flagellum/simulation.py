@@ -24,9 +24,9 @@ import signal
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import xarray as xr
 from threadpoolctl import threadpool_limits
 
 from flagellum.config import SimulationConfig
@@ -38,7 +38,9 @@ from flagellum.rotations import exp_map_many, quat_mul_many
 from flagellum.solver.control import make_control
 from flagellum.solver.stepper import RodState, StepFailure, Stepper
 
-STEP_FAILED = "failed"
+if TYPE_CHECKING:  # xarray is imported when a dataset is made (it costs 0.25 s at start-up)
+    import xarray as xr
+
 
 
 class ResumeError(ValueError):
@@ -334,6 +336,8 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
 
 
 def _dataset(writer: TrajectoryWriter, attrs: dict, status: str) -> xr.Dataset:
+    import xarray as xr
+
     ds = xr.Dataset(
         {
             "position": (("time", "segment", "xyz"), np.asarray(writer._position)),
@@ -367,6 +371,8 @@ def simulate(cfg: SimulationConfig, path: str | os.PathLike[str] | None = None,
         ``position`` (time, segment, xyz), ``quaternion`` (time, segment, wxyz),
         ``iterations``, ``retries``, ``step``; attributes as in the file, with ``status``.
     """
+    import xarray as xr
+
     result = run(cfg, path, **kwargs)
     if result.dataset is not None:
         return result.dataset

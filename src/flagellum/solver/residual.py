@@ -185,14 +185,12 @@ class StepResidual:
         if out is None:
             out = np.empty(self.size)
         self.configure(unknowns)
-        if not (np.isfinite(self.positions).all() and np.isfinite(self.force_torque).all()):
-            out[:] = np.nan
-            return out
         try:
             v = self.velocities()
         except ValueError:
-            # a trial iterate outside the mobility's domain (e.g. a sphere below z = a
-            # above a wall): report it as a non-finite residual, so the step is retried
+            # a trial iterate outside the mobility's domain (non-finite positions, or a
+            # sphere below z = a above a wall; the mobility checks both): report it as a
+            # non-finite residual, so the step is retried
             out[:] = np.nan
             return out
         c = self.coefficients
