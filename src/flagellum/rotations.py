@@ -128,27 +128,3 @@ def quat_mul_many(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     for i in range(n):
         quat_mul(p[i], q[i], out[i])
     return out
-
-
-def log_map(q: np.ndarray) -> np.ndarray:
-    """Logarithm of unit quaternions: the rotation vectors ``u`` with ``exp(u) = ±q``.
-
-    Parameters
-    ----------
-    q : ndarray, shape (..., 4)
-        Unit quaternions, scalar first.
-
-    Returns
-    -------
-    ndarray, shape (..., 3)
-        Rotation vectors (radians), of norm at most π.
-    """
-    q = np.asarray(q, dtype=float)
-    sign = np.where(q[..., :1] < 0.0, -1.0, 1.0)
-    q = q * sign
-    v = q[..., 1:]
-    s = np.linalg.norm(v, axis=-1, keepdims=True)
-    theta = 2.0 * np.arctan2(s, q[..., :1])
-    with np.errstate(invalid="ignore", divide="ignore"):
-        scale = np.where(s > 1e-12, theta / np.where(s > 0, s, 1.0), 2.0)
-    return v * scale

@@ -10,7 +10,7 @@ keeps everything saved so far.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -102,10 +102,6 @@ class RodState:
             constraint_forces=np.zeros((n - 1, 3)),
             previous_constraint_forces=np.zeros((n - 1, 3)),
         )
-
-    def copy(self) -> RodState:
-        """Deep copy."""
-        return replace(self, **{k: getattr(self, k).copy() for k in self.ARRAYS})
 
 
 @dataclass
