@@ -46,3 +46,13 @@ def test_save_figures_and_mp4(analyses, tmp_path):
     assert len(data) > 1000 and b"ftyp" in data[:64]
     with pytest.raises(ValueError, match="mp4 or .gif"):
         animate(analyses["3d"], tmp_path / "beat.avi")
+
+
+def test_kymographs_show_the_last_six_cycles():
+    from flagellum.viz import plot_kymographs
+
+    a = compute(sy.planar_wave(n_cycles=20, frames_per_beat=16, n_points=30))
+    left, right = plot_kymographs(a).axes[0].get_xlim()
+    assert right - left == pytest.approx(6.0, abs=0.2)
+    left, right = plot_kymographs(a, cycles=None).axes[0].get_xlim()
+    assert right - left == pytest.approx(20.0, abs=0.5)

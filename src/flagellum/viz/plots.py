@@ -122,8 +122,12 @@ def _kymo(
     title: str,
     signed: bool,
     label: str,
+    cycles: float | None = None,
 ) -> None:
     t, tlabel = _cycles(a)
+    if cycles is not None and a.f_ref and t[-1] > cycles:
+        keep = t >= t[-1] - cycles
+        t, field = t[keep], field[keep]
     length = _length(a)
     if signed:
         lim = float(np.percentile(np.abs(field), 99)) or 1.0
@@ -135,8 +139,13 @@ def _kymo(
     fig.colorbar(im, ax=ax, label=label)
 
 
-def plot_kymographs(a: Analysis) -> Figure:
-    """Kymographs: Frenet curvature, torsion, signed curvature, material Omega1..3."""
+def plot_kymographs(a: Analysis, cycles: float | None = 6.0) -> Figure:
+    """Kymographs: Frenet curvature, torsion, signed curvature, material Omega1..3.
+
+    ``cycles`` beat cycles at the end of the analysed window are shown (six, as the
+    thesis's figs. 4.10 and 7.3, so that the travelling waves can be seen); None
+    shows the whole window.
+    """
     panels = [(a.kappa, a.centreline.s, "Frenet curvature", False, "kappa (1/length)")]
     if a.tau is not None:
         panels.append((a.tau, a.centreline.s, "torsion (regularised)", True, "tau (1/length)"))
@@ -157,7 +166,7 @@ def plot_kymographs(a: Analysis) -> Figure:
     fig = _figure(11.0, 3.0 * nrow)
     axes = fig.subplots(nrow, ncol, squeeze=False).ravel()
     for ax, (field, s, title, signed, label) in zip(axes, panels, strict=False):
-        _kymo(fig, ax, a, field, s, title, signed, label)
+        _kymo(fig, ax, a, field, s, title, signed, label, cycles)
     for ax in axes[len(panels) :]:
         ax.set_visible(False)
     return fig
