@@ -115,6 +115,19 @@ class TrajectoryWriter:
         self._retries.append(int(retries))
         self._step.append(int(state.step))
 
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The collected frames as arrays: ``time`` (T,), ``position`` (T, N, 3),
+        ``quaternion`` (T, N, 4), ``iterations``, ``retries``, ``step`` (T,)."""
+        n = self.segments
+        return {
+            "time": np.asarray(self._time, dtype=float),
+            "position": np.asarray(self._position, dtype=float).reshape(-1, n, 3),
+            "quaternion": np.asarray(self._quaternion, dtype=float).reshape(-1, n, 4),
+            "iterations": np.asarray(self._iterations, dtype=np.int32),
+            "retries": np.asarray(self._retries, dtype=np.int32),
+            "step": np.asarray(self._step, dtype=np.int64),
+        }
+
     def due(self) -> bool:
         """Whether enough wall time has passed for another commit."""
         if self._committed == 0:
@@ -130,24 +143,22 @@ class TrajectoryWriter:
         attrs = dict(self.attributes)
         attrs["status"] = status
         attrs["format_version"] = FORMAT_VERSION
+        a = self.arrays()
         with h5netcdf.File(tmp, "w") as f:
             f.dimensions = {"time": len(self._time), "segment": n, "xyz": 3, "wxyz": 4}
-            _variable(f, "time", ("time",), np.asarray(self._time, dtype=float),
+            _variable(f, "time", ("time",), a["time"],
                       units="configuration time units", long_name="time")
             _variable(f, "segment", ("segment",), np.arange(n, dtype=np.int32),
                       long_name="segment index (0 is the first segment, s = 0)")
-            _variable(f, "position", ("time", "segment", "xyz"),
-                      np.asarray(self._position, dtype=float).reshape(-1, n, 3),
+            _variable(f, "position", ("time", "segment", "xyz"), a["position"],
                       units="configuration length units", long_name="segment centre")
-            _variable(f, "quaternion", ("time", "segment", "wxyz"),
-                      np.asarray(self._quaternion, dtype=float).reshape(-1, n, 4),
+            _variable(f, "quaternion", ("time", "segment", "wxyz"), a["quaternion"],
                       long_name="segment orientation, unit quaternion, scalar first")
-            _variable(f, "iterations", ("time",), np.asarray(self._iterations, dtype=np.int32),
+            _variable(f, "iterations", ("time",), a["iterations"],
                       long_name="Broyden iterations of the step that produced the frame")
-            _variable(f, "retries", ("time",), np.asarray(self._retries, dtype=np.int32),
+            _variable(f, "retries", ("time",), a["retries"],
                       long_name="step halvings since the previous frame")
-            _variable(f, "step", ("time",), np.asarray(self._step, dtype=np.int64),
-                      long_name="number of steps taken")
+            _variable(f, "step", ("time",), a["step"], long_name="number of steps taken")
             for key, value in attrs.items():
                 f.attrs[key] = value
             if checkpoint is not None:

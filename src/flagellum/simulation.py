@@ -34,7 +34,7 @@ from flagellum.driving import TravellingWave
 from flagellum.hydro import make_hydrodynamics
 from flagellum.io import Checkpoint, TrajectoryWriter, read_checkpoint
 from flagellum.rod.kirchhoff import RodParameters
-from flagellum.rotations import exp_map_many, quat_mul_many
+from flagellum.rotations import exp_map_many, frames, quat_mul_many
 from flagellum.solver.control import make_control
 from flagellum.solver.stepper import RodState, StepFailure, Stepper
 
@@ -133,17 +133,11 @@ def initial_state(cfg: SimulationConfig) -> RodState:
         about_d2 = np.zeros((n, 3))
         about_d2[:, 1] = beta
         quats = quat_mul_many(exp_map_many(about_d1), exp_map_many(about_d2))
-    tangents = _tangents(quats)
+    tangents = frames(quats)[:, :, 0]
     pos = np.zeros((n, 3))
     pos[0, 2] = cfg.fluid.wall_height or 0.0
     pos[1:] = pos[0] + np.cumsum(0.5 * f.spacing * (tangents[:-1] + tangents[1:]), axis=0)
     return RodState.at_rest(pos, quats)
-
-
-def _tangents(quats: np.ndarray) -> np.ndarray:
-    q0, q1, q2, q3 = quats.T
-    return np.stack([2 * q0**2 - 1 + 2 * q1**2, 2 * q1 * q2 + 2 * q0 * q3,
-                     2 * q1 * q3 - 2 * q0 * q2], axis=1)
 
 
 def file_attributes(cfg: SimulationConfig) -> dict:
@@ -338,18 +332,18 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
 def _dataset(writer: TrajectoryWriter, attrs: dict, status: str) -> xr.Dataset:
     import xarray as xr
 
-    ds = xr.Dataset(
+    a = writer.arrays()
+    return xr.Dataset(
         {
-            "position": (("time", "segment", "xyz"), np.asarray(writer._position)),
-            "quaternion": (("time", "segment", "wxyz"), np.asarray(writer._quaternion)),
-            "iterations": (("time",), np.asarray(writer._iterations)),
-            "retries": (("time",), np.asarray(writer._retries)),
-            "step": (("time",), np.asarray(writer._step)),
+            "position": (("time", "segment", "xyz"), a["position"]),
+            "quaternion": (("time", "segment", "wxyz"), a["quaternion"]),
+            "iterations": (("time",), a["iterations"]),
+            "retries": (("time",), a["retries"]),
+            "step": (("time",), a["step"]),
         },
-        coords={"time": np.asarray(writer._time)},
+        coords={"time": a["time"]},
         attrs={**attrs, "status": status},
     )
-    return ds
 
 
 def simulate(cfg: SimulationConfig, path: str | os.PathLike[str] | None = None,

@@ -18,7 +18,6 @@ from flagellum.driving import TravellingWave
 from flagellum.rod.kirchhoff import RodParameters
 from flagellum.solver.broyden import bad_broyden
 from flagellum.solver.jacobian import (
-    FrozenMobility,
     InverseJacobian,
     SelfMobility,
     approximate_jacobian,
@@ -187,17 +186,14 @@ class Stepper:
             self._jacobian_mobility = local_hydrodynamics or SelfMobility(
                 rod.segments, rod.radius, viscosity
             )
-        self._frozen = FrozenMobility(np.empty((6 * rod.segments, 6 * rod.segments)))
-        self._jacobian_residual = StepResidual(rod, self._frozen)
+        # the Jacobian's own residual: its buffers hold the linearisation point (only its
+        # configuration is used; the mobility is frozen in ``_jacobian_matrix``)
+        self._jacobian_residual = StepResidual(rod, hydrodynamics)
+        self._jacobian_matrix = np.empty((6 * rod.segments, 6 * rod.segments))
         self.inverse: InverseJacobian | None = None
         self._stale = True
 
     # -- Jacobian management -------------------------------------------------
-    @property
-    def jacobian_stale(self) -> bool:
-        """Whether the next step will recompute the approximate Jacobian."""
-        return self._stale
-
     def jacobian_state(self) -> tuple[dict[str, np.ndarray] | None, float, bool]:
         """What the next step needs of the Jacobian: ``(arrays, β h, stale)``."""
         if self.inverse is None:
@@ -216,8 +212,8 @@ class Stepper:
         j.prepare(r.old_quaternions, r.old_positions, r.older_positions, r.old_increments,
                   r.active_moments, r.coefficients)
         j.configure(guess)
-        self._frozen.matrix[:] = self._jacobian_mobility.mobility(j.positions, j.tangents)
-        jac = approximate_jacobian(j, guess, self._frozen.matrix)
+        self._jacobian_matrix[:] = self._jacobian_mobility.mobility(j.positions, j.tangents)
+        jac = approximate_jacobian(j, guess, self._jacobian_matrix)
         c = r.coefficients
         self.inverse = InverseJacobian.factorise(jac, c.beta * c.step)
         self._stale = False
