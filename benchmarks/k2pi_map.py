@@ -1,0 +1,196 @@
+"""Is the planar beat stable at low S, k = 2π?  A small phase map with growth rates.
+
+    python benchmarks/k2pi_map.py                          # S 2..9 × A 5..20, both tensors
+    python benchmarks/k2pi_map.py --S 2 5 --A 5 --beats 80 --tensors authors
+    python benchmarks/k2pi_map.py --figure-only            # redraw from the JSON
+
+The thesis labels S = 5, A = 5, k = 2π rolling-planar (fig. 4.7(b)), and puts the
+rolling-planar region of its k = 2π phase map (fig. 4.12) at S ≈ 2-3, A ≈ 5-10
+(ch. 6) with rolling-planar also at S = 2, A = 5 (fig. 7.8(a)); it calls S = 7,
+A = 5 planar (fig. 4.7(a)). Our 150-beat run at S = 5, A = 5 is planar (see
+docs/thesis-labels.md). This maps the neighbourhood: for every (S, A) it simulates
+``--beats`` beat cycles from the straight rod with seeded tilts of ``--perturbation``
+rad (default 1e-4: σ3/L starts near 1e-6, well above the solver's noise floor of
+about 5e-9) and the default step, records the out-of-plane extent σ3/L of the
+centred centreline per beat (median over the beat), fits its exponential growth
+rate (per beat) while it is between 2e-8 and 1e-3, and classifies the last
+``--beats - --skip`` cycles with ``flagellum.analysis.analyze``.
+
+Results go to ``docs/thesis_labels/k2pi_map.json`` (merged, keyed ``tensors/S/A``)
+and ``docs/thesis_labels/k2pi_map.png``; trajectories to ``out/k2pi_map/``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "docs" / "thesis_labels"
+RESULTS = OUT / "k2pi_map.json"
+RUNS = ROOT / "out" / "k2pi_map"
+PER_BEAT = 20
+
+
+def config(s: float, a: float, k: float, tensors: str, beats: int, perturbation: float):
+    """Default filament, RPY, driving along d3, default step, seeded perturbation."""
+    from flagellum import SimulationConfig
+
+    return SimulationConfig(
+        fluid={"model": "rpy", "tensors": tensors},
+        driving={"S": [0.0, 0.0, s], "A": [0.0, 0.0, a], "k": [0.0, 0.0, k]},
+        time={"beat_cycles": beats},
+        initial={"perturbation": perturbation},
+        # the start from a straight rod at low S and large A needs a few more halvings
+        # of the first steps than the default 3
+        solver={"max_retries": 8},
+        output={"per_beat": PER_BEAT},
+    )
+
+
+def extent_per_beat(position: np.ndarray, length: float) -> np.ndarray:
+    """Median σ3/L per beat of centrelines ``position`` (T, N, 3) saved PER_BEAT a beat."""
+    x = position - position.mean(axis=1, keepdims=True)
+    sv = np.linalg.svd(x, compute_uv=False) / math.sqrt(position.shape[1])
+    e = sv[:, 2] / length
+    n = (len(e) - 1) // PER_BEAT
+    return np.array([np.median(e[1 + i * PER_BEAT: 1 + (i + 1) * PER_BEAT]) for i in range(n)])
+
+
+#: below this σ3/L the extent is the solver's noise floor (about 5e-9 L at the default
+#: tolerance); above the upper bound the out-of-plane motion is no longer linear
+WINDOW = (2e-8, 1e-3)
+
+
+def growth_rate(extent: np.ndarray) -> tuple[float | None, str]:
+    """Exponential rate (per beat) of the extent while it is inside WINDOW, from beat 1.
+
+    Returns the rate and what it means: "grows" or "decays" (a fitted rate);
+    "decays within a beat" (below the window from beat 1 on: the rate is the bound
+    ``log(e1 / e0)``, the true decay is faster); "3D within a beat" (above the window
+    from beat 1 on: no linear phase is seen, rate None).
+    """
+    b = np.arange(len(extent))
+    ok = (b >= 1) & (extent > WINDOW[0]) & (extent < WINDOW[1])
+    if ok.sum() < 3:
+        if (extent[1:] >= WINDOW[1]).any():
+            return None, "3D within a beat"
+        return float(np.log(extent[1] / extent[0])), "decays within a beat"
+    # the linear phase ends where the extent first leaves the window upwards
+    idx = np.flatnonzero(ok)
+    stop = np.flatnonzero((b > idx[0]) & ((extent >= WINDOW[1]) | (extent <= WINDOW[0])))
+    if stop.size:
+        idx = idx[idx < stop[0]]
+    slope = float(np.polyfit(b[idx], np.log(extent[idx]), 1)[0])
+    return slope, "grows" if slope > 0 else "decays"
+
+
+def one(s: float, a: float, k: float, tensors: str, beats: int, skip: int,
+        perturbation: float) -> dict:
+    from flagellum.analysis import analyze
+    from flagellum.simulation import run
+
+    RUNS.mkdir(parents=True, exist_ok=True)
+    path = RUNS / f"{tensors}_S{s:g}_A{a:g}_k{k / math.pi:g}pi.nc"
+    path.unlink(missing_ok=True)
+    t0 = time.perf_counter()
+    result = run(config(s, a, k, tensors, beats, perturbation), path)
+    seconds = time.perf_counter() - t0
+    import h5py
+
+    with h5py.File(path, "r") as f:
+        pos = np.asarray(f["position"][...], dtype=float)
+    ext = extent_per_beat(pos, 1.0)
+    if result.status != "completed" or len(ext) < 2:
+        rate, trend, rep = None, "failed", {"beat_type": "failed"}
+    else:
+        rate, trend = growth_rate(ext)
+        rep = analyze(str(path), skip_cycles=skip)
+    return {
+        "S": s, "A": a, "k_over_pi": k / math.pi, "tensors": tensors, "beats": beats,
+        "skip": skip, "perturbation": perturbation, "status": result.status, "seconds": seconds,
+        "label": rep["beat_type"], "confidence": rep.get("beat_type_confidence"),
+        "roll_rate": rep.get("roll_rate"), "out_of_plane": rep.get("out_of_plane"),
+        "growth_per_beat": rate, "trend": trend,
+        "extent_per_beat": [float(x) for x in ext],
+    }
+
+
+COLOURS = {"planar": "#e8c31c", "rolling-planar": "#7b3294", "helical": "#2c7bb6",
+           "complex": "#d7191c", "quasi-planar": "#f28e2b", "undetermined": "#999999",
+           "failed": "#ffffff"}
+
+
+def figure(results: dict) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    tensors = sorted({r["tensors"] for r in results.values()})
+    fig, axes = plt.subplots(1, len(tensors), figsize=(5.2 * len(tensors), 4.4), squeeze=False)
+    for ax, t in zip(axes[0], tensors, strict=True):
+        rs = [r for r in results.values() if r["tensors"] == t]
+        for lab, c in COLOURS.items():
+            pts = [(r["S"], r["A"]) for r in rs if r["label"] == lab]
+            if pts:
+                ax.scatter(*zip(*pts, strict=True), s=160, c=c, label=lab, edgecolors="k",
+                           linewidths=0.5)
+        for r in rs:
+            g = r["growth_per_beat"]
+            if r["trend"] == "decays within a beat":
+                txt = "≪0"
+            elif g is None:
+                continue
+            else:
+                txt = f"{g:+.2f}"
+            ax.annotate(txt, (r["S"], r["A"]), fontsize=6, ha="center", va="center")
+        for s, a, lab in [(5, 5, "4.7b"), (2, 5, "7.8a"), (7, 5, "4.7a"), (7, 18, "7.3")]:
+            ax.annotate(lab, (s, a), xytext=(6, 8), textcoords="offset points", fontsize=7,
+                        color="0.3")
+        ax.set_xlabel("S")
+        ax.set_ylabel("A")
+        ax.set_title(f"k = 2π, tensors = {t}\n(out-of-plane growth rate per beat; "
+                     "≪0: gone within the first beat)", fontsize=9)
+        ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(OUT / "k2pi_map.png", dpi=110)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--S", type=float, nargs="+", default=[2, 3, 4, 5, 6, 7, 9])
+    p.add_argument("--A", type=float, nargs="+", default=[5, 8, 10, 12, 15, 18, 20])
+    p.add_argument("--k-over-pi", type=float, default=2.0)
+    p.add_argument("--tensors", nargs="+", default=["authors", "swan-brady"])
+    p.add_argument("--beats", type=int, default=80)
+    p.add_argument("--skip", type=int, default=50)
+    p.add_argument("--perturbation", type=float, default=1e-4,
+                   help="seeded tilts (rad); 1e-4 puts σ3/L near 1e-6, above the floor")
+    p.add_argument("--figure-only", action="store_true")
+    args = p.parse_args()
+    results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
+    for r in results.values():  # re-derive the rates (cheap) in case WINDOW changed
+        if r["trend"] != "failed":
+            r["growth_per_beat"], r["trend"] = growth_rate(np.array(r["extent_per_beat"]))
+    if not args.figure_only:
+        for t in args.tensors:
+            for s in args.S:
+                for a in args.A:
+                    r = one(s, a, args.k_over_pi * math.pi, t, args.beats, args.skip,
+                            args.perturbation)
+                    results[f"{t}/S{s:g}/A{a:g}"] = r
+                    RESULTS.write_text(json.dumps(results, indent=1))
+                    print(f"{t:10s} S={s:g} A={a:g}: {r['label']:14s} growth "
+                          f"{r['growth_per_beat']} ({r['trend']}) roll {r['roll_rate']} "
+                          f"[{r['seconds']:.0f} s]", flush=True)
+    figure(results)
+
+
+if __name__ == "__main__":
+    main()
