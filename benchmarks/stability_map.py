@@ -1,8 +1,9 @@
-"""Is the planar beat stable at low S, k = 2π?  A small phase map with growth rates.
+"""Is the planar beat stable at low S?  A small phase map with out-of-plane growth rates.
 
-    python benchmarks/k2pi_map.py                          # S 2..9 × A 5..20, both tensors
-    python benchmarks/k2pi_map.py --S 2 5 --A 5 --beats 80 --tensors authors
-    python benchmarks/k2pi_map.py --figure-only            # redraw from the JSON
+    python benchmarks/stability_map.py                     # k = 2π, S 2..9 × A 5..20, both tensors
+    python benchmarks/stability_map.py --k-over-pi 4 --tensors authors
+    python benchmarks/stability_map.py --S 2 5 --A 5 --beats 80 --tensors authors
+    python benchmarks/stability_map.py --figure-only       # redraw from the JSON
 
 The thesis labels S = 5, A = 5, k = 2π rolling-planar (fig. 4.7(b)), and puts the
 rolling-planar region of its k = 2π phase map (fig. 4.12) at S ≈ 2-3, A ≈ 5-10
@@ -16,13 +17,15 @@ centred centreline per beat (median over the beat), fits its exponential growth
 rate (per beat) while it is between 2e-8 and 1e-3, and classifies the last
 ``--beats - --skip`` cycles with ``flagellum.analysis.analyze``.
 
-Results go to ``docs/thesis_labels/k2pi_map.json`` (merged, keyed ``tensors/S/A``)
-and ``docs/thesis_labels/k2pi_map.png``; trajectories to ``out/k2pi_map/``.
+Results go to ``docs/thesis_labels/stability_map.json`` (merged, keyed
+``tensors/kKπ/S/A``) and ``docs/thesis_labels/stability_map.png`` (one panel per
+coupling and wavenumber); trajectories to ``out/stability_map/``.
 """
 
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import time
@@ -32,8 +35,8 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "thesis_labels"
-RESULTS = OUT / "k2pi_map.json"
-RUNS = ROOT / "out" / "k2pi_map"
+RESULTS = OUT / "stability_map.json"
+RUNS = ROOT / "out" / "stability_map"
 PER_BEAT = 20
 
 
@@ -117,13 +120,25 @@ def one(s: float, a: float, k: float, tensors: str, beats: int, skip: int,
         "label": rep["beat_type"], "confidence": rep.get("beat_type_confidence"),
         "roll_rate": rep.get("roll_rate"), "out_of_plane": rep.get("out_of_plane"),
         "growth_per_beat": rate, "trend": trend,
-        "extent_per_beat": [float(x) for x in ext],
+        "extent_per_beat": [float(f"{x:.3g}") for x in ext],
     }
 
 
+#: thesis examples (S, A, figure) per k/π, marked on the map: rolling-planar 4.7(b) and
+#: 7.8(a), planar 4.7(a), rolling-planar 7.3; planar 4.10, helical 4.7(c)/4.10, complex 4.7(d)
+THESIS_MARKS = {
+    2.0: [(5, 5, "4.7b R"), (2, 5, "7.8a R"), (7, 5, "4.7a P"), (7, 18, "7.3 R")],
+    4.0: [(9, 10, "4.10 P"), (12, 20, "4.7c H"), (12, 15, "4.10 H"), (15, 20, "4.7d C")],
+}
 COLOURS = {"planar": "#e8c31c", "rolling-planar": "#7b3294", "helical": "#2c7bb6",
            "complex": "#d7191c", "quasi-planar": "#f28e2b", "undetermined": "#999999",
            "failed": "#ffffff"}
+
+
+def write_results(results: dict) -> None:
+    """The JSON, one point per line."""
+    lines = [f"{json.dumps(k)}: {json.dumps(v)}" for k, v in sorted(results.items())]
+    RESULTS.write_text("{\n" + ",\n".join(lines) + "\n}\n")
 
 
 def figure(results: dict) -> None:
@@ -132,10 +147,13 @@ def figure(results: dict) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    tensors = sorted({r["tensors"] for r in results.values()})
-    fig, axes = plt.subplots(1, len(tensors), figsize=(5.2 * len(tensors), 4.4), squeeze=False)
-    for ax, t in zip(axes[0], tensors, strict=True):
-        rs = [r for r in results.values() if r["tensors"] == t]
+    ks = sorted({r["k_over_pi"] for r in results.values()})
+    ts = sorted({r["tensors"] for r in results.values()})
+    fig, axes = plt.subplots(len(ks), len(ts), figsize=(6.4 * len(ts), 4.4 * len(ks)),
+                             squeeze=False)
+    for (i, kpi), (j, t) in itertools.product(enumerate(ks), enumerate(ts)):
+        ax = axes[i, j]
+        rs = [r for r in results.values() if r["tensors"] == t and r["k_over_pi"] == kpi]
         for lab, c in COLOURS.items():
             pts = [(r["S"], r["A"]) for r in rs if r["label"] == lab]
             if pts:
@@ -150,16 +168,17 @@ def figure(results: dict) -> None:
             else:
                 txt = f"{g:+.2f}"
             ax.annotate(txt, (r["S"], r["A"]), fontsize=6, ha="center", va="center")
-        for s, a, lab in [(5, 5, "4.7b"), (2, 5, "7.8a"), (7, 5, "4.7a"), (7, 18, "7.3")]:
+        marks = THESIS_MARKS.get(kpi, [])
+        for s, a, lab in marks:
             ax.annotate(lab, (s, a), xytext=(6, 8), textcoords="offset points", fontsize=7,
                         color="0.3")
         ax.set_xlabel("S")
         ax.set_ylabel("A")
-        ax.set_title(f"k = 2π, tensors = {t}\n(out-of-plane growth rate per beat; "
+        ax.set_title(f"k = {kpi:g}π, tensors = {t}\n(out-of-plane growth rate per beat; "
                      "≪0: gone within the first beat)", fontsize=9)
-        ax.legend(fontsize=7, loc="upper left")
+        ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     fig.tight_layout()
-    fig.savefig(OUT / "k2pi_map.png", dpi=110)
+    fig.savefig(OUT / "stability_map.png", dpi=110)
 
 
 def main() -> None:
@@ -184,8 +203,8 @@ def main() -> None:
                 for a in args.A:
                     r = one(s, a, args.k_over_pi * math.pi, t, args.beats, args.skip,
                             args.perturbation)
-                    results[f"{t}/S{s:g}/A{a:g}"] = r
-                    RESULTS.write_text(json.dumps(results, indent=1))
+                    results[f"{t}/k{args.k_over_pi:g}pi/S{s:g}/A{a:g}"] = r
+                    write_results(results)
                     print(f"{t:10s} S={s:g} A={a:g}: {r['label']:14s} growth "
                           f"{r['growth_per_beat']} ({r['trend']}) roll {r['roll_rate']} "
                           f"[{r['seconds']:.0f} s]", flush=True)

@@ -1,0 +1,105 @@
+"""How much motion does the reference solver's acceptance test leave unresolved?
+
+    python benchmarks/reference_tolerance.py   # -> docs/thesis_labels/reference_tolerance.json
+
+The authors' solver steps with dt = μΔL⁴/K_B (1.6e-7 for the thesis's filament) and
+accepts a step when every position and Lie-algebra residual component is below 1e-6
+in absolute value (shared/reference/NOTES.md). In the BDF2 residual
+``u − u_old/3 − (2dt/3) dexp⁻¹(ω)`` an error of 1e-6 in u is an angular velocity of
+1e-6 / (2dt/3) ≈ 9.4 rad per unit time that the test cannot see (and the same in
+units of L per unit time for the positions). Whether that matters depends on how fast
+the filament really moves, which scales as S⁴: this measures the rms angular velocity
+of the segments (and the rms segment speed) over the last 5 of 10 beats of a converged
+run (default step) at k = 2π, A = 5 for several S, and reports the ratio, with the
+number of reference steps per beat. It also reports, from the oracle files, how fast
+the reference's own error (its 1e-6 run minus its 1e-10 re-solve) grows per step.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+OUT = ROOT / "docs" / "thesis_labels" / "reference_tolerance.json"
+REFERENCE = ROOT.parent / "shared" / "reference"
+TOLERANCE = 1e-6
+
+
+def rates(s: float, a: float, k: float) -> dict:
+    """rms segment angular velocity (rad/time) and speed (L/time) of a converged beat."""
+    from flagellum import SimulationConfig, simulate
+
+    cfg = SimulationConfig(
+        driving={"S": [0.0, 0.0, s], "A": [0.0, 0.0, a], "k": [0.0, 0.0, k]},
+        time={"beat_cycles": 10},
+        output={"per_beat": 60},
+    )
+    ds = simulate(cfg)
+    q = ds.quaternion.values[-301:]
+    r = ds.position.values[-301:]
+    t = ds.time.values[-301:]
+    dot = np.abs(np.einsum("tni,tni->tn", q[1:], q[:-1]))
+    angle = 2.0 * np.arccos(np.clip(dot, 0.0, 1.0))
+    dt = np.diff(t)[:, None]
+    omega = angle / dt
+    speed = np.linalg.norm(np.diff(r, axis=0), axis=2) / dt
+    return {
+        "rms_angular_velocity": float(np.sqrt((omega**2).mean())),
+        "rms_speed": float(np.sqrt((speed**2).mean())),
+        "reference_dt": cfg.reference_dt,
+        "steps_per_beat_at_reference_dt": 2 * math.pi / (s**4) / cfg.reference_dt,
+    }
+
+
+def reference_error_growth() -> dict:
+    """Per-step growth of the reference's own error (1e-6 run minus 1e-10 re-solve)."""
+    out = {}
+    for name in ("free_rpy_S9_A15_k4pi", "wall_rpy_S9_A12_k4pi_h03", "free_rft_S9_A15_k4pi"):
+        loose = np.load(REFERENCE / f"{name}.npz")
+        tight = np.load(REFERENCE / f"{name}_tight.npz")
+        dp = np.abs(loose["position"] - tight["position"]).max(axis=(1, 2))
+        dq = np.abs(loose["quaternion"] - tight["quaternion"]).max(axis=(1, 2))
+        dz = np.abs(loose["position"][..., 2] - tight["position"][..., 2]).max(axis=1)
+        steps = np.arange(1, len(dp) + 1)
+        out[name] = {
+            "steps": int(len(dp)),
+            "position_error_per_step": float(np.polyfit(steps, dp, 1)[0]),
+            "quaternion_error_per_step": float(np.polyfit(steps, dq, 1)[0]),
+            "height_or_out_of_plane_error_per_step": float(np.polyfit(steps, dz, 1)[0]),
+            "position_error_after": float(dp[-1]),
+            "quaternion_error_after": float(dq[-1]),
+        }
+    return out
+
+
+def main() -> None:
+    rows = {}
+    for s in (2, 3, 5, 7, 9):
+        row = rates(float(s), 5.0, 2 * math.pi)
+        bdf2 = 2.0 * row["reference_dt"] / 3.0
+        row["unresolved_angular_velocity"] = TOLERANCE / bdf2
+        row["unresolved_speed"] = TOLERANCE / bdf2
+        row["unresolved_over_rms_angular_velocity"] = (
+            row["unresolved_angular_velocity"] / row["rms_angular_velocity"])
+        row["unresolved_over_rms_speed"] = row["unresolved_speed"] / row["rms_speed"]
+        rows[f"S{s}_A5_k2pi"] = row
+        print(f"S = {s}: rms |ω| {row['rms_angular_velocity']:.3g} rad/time, unresolved "
+              f"{row['unresolved_angular_velocity']:.3g} "
+              f"({row['unresolved_over_rms_angular_velocity']:.1%}); rms speed "
+              f"{row['rms_speed']:.3g} L/time ({row['unresolved_over_rms_speed']:.1%}); "
+              f"{row['steps_per_beat_at_reference_dt']:.3g} reference steps per beat")
+    result = {"tolerance": TOLERANCE, "beats": rows}
+    if REFERENCE.exists():
+        result["reference_error_growth"] = reference_error_growth()
+        for name, g in result["reference_error_growth"].items():
+            print(f"{name}: error grows {g['position_error_per_step']:.2g} (position), "
+                  f"{g['quaternion_error_per_step']:.2g} (quaternion) per step")
+    OUT.write_text(json.dumps(result, indent=1))
+
+
+if __name__ == "__main__":
+    main()
