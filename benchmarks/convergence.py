@@ -12,7 +12,11 @@ frames per beat; the analysis (``flagellum.analysis.compute``) discards the firs
 
 The acceptance criterion is 1 % for every relative number and the same beat
 type. Run ``python benchmarks/convergence.py``; results go to
-``benchmarks/convergence.json`` and are summarised in ``benchmarks/README.md``.
+``benchmarks/convergence.json`` and are summarised in ``benchmarks/README.md``. The
+three-dimensional beats (helical, rolling-planar, complex) also compare the
+out-of-plane extent and, where the beat rolls, the roll rate:
+``python benchmarks/convergence.py --cases S12_A15_k4pi,S5_A18_k2pi,S15_A20_k4pi
+--out benchmarks/convergence_3d.json``.
 """
 
 from __future__ import annotations
@@ -32,6 +36,10 @@ from flagellum.simulation import simulate
 CASES = {
     "S9_A15_k4pi": {"S": 9.0, "A": 15.0, "k": 4 * math.pi},
     "S2_A5_k2pi": {"S": 2.0, "A": 5.0, "k": 2 * math.pi},
+    # three-dimensional beats (run with --cases ... --out benchmarks/convergence_3d.json)
+    "S12_A15_k4pi": {"S": 12.0, "A": 15.0, "k": 4 * math.pi},  # helical
+    "S5_A18_k2pi": {"S": 5.0, "A": 18.0, "k": 2 * math.pi},  # rolling-planar
+    "S15_A20_k4pi": {"S": 15.0, "A": 20.0, "k": 4 * math.pi},  # complex
 }
 
 
@@ -68,6 +76,13 @@ def compare(a, b) -> dict:
                                       / ra["beat_frequency"])
     out["swimming_speed_rel"] = float(abs(rb["swimming_speed"] - ra["swimming_speed"])
                                       / ra["swimming_speed"])
+    # 3D beats: the out-of-plane extent, and the roll rate where the beat rolls
+    oa, ob = ra.get("out_of_plane"), rb.get("out_of_plane")
+    if oa is not None and ob is not None and oa > 0.05:
+        out["out_of_plane_rel"] = float(abs(ob - oa) / oa)
+    qa, qb = ra.get("roll_rate"), rb.get("roll_rate")
+    if qa is not None and qb is not None and abs(qa) > 0.02:
+        out["roll_rate_rel"] = float(abs(qb - qa) / abs(qa))
     return out
 
 
@@ -77,7 +92,7 @@ def main() -> int:
     p.add_argument("--beats", type=float, default=60.0)
     p.add_argument("--skip", type=float, default=40.0)
     p.add_argument("--tensors", default="swan-brady")
-    p.add_argument("--cases", default=",".join(CASES))
+    p.add_argument("--cases", default="S9_A15_k4pi,S2_A5_k2pi")
     p.add_argument("--out", default=str(Path(__file__).with_name("convergence.json")))
     p.add_argument("--workdir", default="/tmp")
     p.add_argument("--default", type=int, default=DEFAULT_STEPS_PER_BEAT,
