@@ -52,7 +52,7 @@ def test_defaults() -> None:
     assert c.initial == InitialConfig(perturbation=1e-6, seed=0)
     assert c.solver.tolerance == 1e-6
     assert c.solver.max_iterations == 250
-    assert c.solver.jacobian == "full" and c.solver.max_retries == 3
+    assert c.solver.jacobian == "full" and c.solver.max_retries == 6
     assert c.output.every == 1 and c.output.per_beat is None
 
 

@@ -182,3 +182,28 @@ def test_approximate_jacobian_is_exact_for_frozen_mobility():
     assert np.abs(analytic - finite_difference_jacobian(fr, x)).max() < 1e-5 * scale
     full = finite_difference_jacobian(r, x)
     assert np.abs(analytic - full).max() < 1e-2 * scale
+
+
+def test_default_retries_get_a_violent_start_through():
+    """S = 2, A = 18, k = 2π with the authors' couplings: the first default step (1/60 of a
+    slow beat) on the straight rod needs four halvings. The default (6) gets it through
+    and stays on the grid; three would stop the run (as the default once did)."""
+
+    def cfg(**solver):
+        return SimulationConfig(
+            fluid={"tensors": "authors"},
+            driving={"S": [0.0, 0.0, 2.0], "A": [0.0, 0.0, 18.0], "k": [0.0, 0.0, 2 * np.pi]},
+            time={"steps": 4, "steps_per_beat": 60},
+            initial={"perturbation": 1e-4},
+            solver=solver,
+        )
+
+    from flagellum.simulation import run
+
+    done = run(cfg(), None)
+    assert done.status == "completed"
+    assert int(done.dataset.retries.sum()) > 0
+    period = 2 * np.pi / 2.0**4
+    np.testing.assert_allclose(done.dataset.time.values, np.arange(5) * period / 60, rtol=1e-12)
+    stopped = run(cfg(max_retries=3), None)
+    assert stopped.status.startswith("failed") and "3 halvings" in stopped.status

@@ -89,7 +89,7 @@ beat). The key names below are a public contract.
         of the current shape (``"full"``), or with isolated-sphere drag only
         (``"local"``, as the thesis's appendix 10.3). The converged step does not
         depend on it.
-    ``max_retries`` (int >= 0, default 3)
+    ``max_retries`` (int >= 0, default 6)
         How many times a failed step is halved into sub-steps.
 
 ``[output]``
@@ -739,7 +739,7 @@ class SolverConfig(_Section):
     tolerance: float = 1e-6
     max_iterations: int | None = None
     jacobian: Literal["full", "local"] = "full"
-    max_retries: int = 3
+    max_retries: int = 6
 
 
 class OutputConfig(_Section):

@@ -142,7 +142,8 @@ class Stepper:
     jacobian : {"full", "local"}
         Approximate Jacobian (see :mod:`flagellum.solver.jacobian`).
     max_retries : int
-        How many times a failing step may be halved.
+        How many times a failing step may be halved (the configuration's
+        ``[solver] max_retries``, default 6).
     refresh_after : int
         Recompute the full Jacobian before the next step when a step needed more
         iterations than this. Otherwise the inverse Jacobian, as Broyden's updates
@@ -164,7 +165,7 @@ class Stepper:
         tolerance: float,
         max_iterations: int,
         jacobian: str = "full",
-        max_retries: int = 3,
+        max_retries: int,
         refresh_after: int = 12,
         local_hydrodynamics=None,
         driving_at_end: bool = False,
