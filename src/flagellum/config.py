@@ -77,6 +77,14 @@ beat). The key names below are a public contract.
         0 gives the exactly symmetric start.
     ``seed`` (int >= 0, default 0)
         Seed of the random generator for the perturbation.
+    ``start_from`` (path to a run file, optional) and ``start_frame`` (int, default -1)
+        Start from a frame of an earlier run instead of the straight rod (parameter
+        continuation: hysteresis, coexisting beats): that frame's orientations, with
+        the perturbation applied on top in each segment's own frame, and its first
+        centre; the other centres follow from the robot arm. ``start_frame`` counts
+        from 0, negative values from the end (-1: the last frame). Time starts again
+        at 0 with no step history. The run file must have the same number of segments
+        and spacing. A relative path is relative to the working directory.
 
 ``[solver]``
     ``tolerance`` (float > 0, default 1e-6)
@@ -459,6 +467,20 @@ def _norm_initial(d: Mapping[str, Any]) -> dict[str, Any]:
                      raw=d["perturbation"])
     if "seed" in d:
         out["seed"] = _pos_int(s, "seed", d["seed"], 0)
+    if d.get("start_from") is not None:
+        path = d["start_from"]
+        if isinstance(path, os.PathLike):
+            path = os.fspath(path)
+        if not isinstance(path, str) or not path.strip():
+            raise ConfigError(f"[initial] start_from = {_fmt(path)} must be the path of a run "
+                              f"file (a non-empty string), not {_type_name(path)}.",
+                              "[initial] start_from")
+        out["start_from"] = path
+    if d.get("start_frame") is not None:
+        if out.get("start_from") is None:
+            raise ConfigError("[initial] start_frame needs [initial] start_from (the run file "
+                              "whose frame to start from).", "[initial] start_frame")
+        out["start_frame"] = _as_int(s, "start_frame", d["start_frame"])
     return out
 
 
@@ -710,12 +732,18 @@ class InitialConfig(_Section):
         Perturbation amplitude (radians), >= 0.
     seed : int
         Random seed, >= 0.
+    start_from : str or None
+        Run file to start from (a frame of it instead of the straight rod).
+    start_frame : int or None
+        Frame of ``start_from`` (negative: from the end); ``None`` means the last.
     """
 
     _section: ClassVar[str] = "initial"
 
     perturbation: float = 1e-6
     seed: int = 0
+    start_from: str | None = None
+    start_frame: int | None = None
 
 
 class SolverConfig(_Section):

@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from flagellum.config import SimulationConfig
+from flagellum.config import ConfigError, SimulationConfig
 from flagellum.driving import TravellingWave
 from flagellum.hydro import make_hydrodynamics
 from flagellum.io import Checkpoint, TrajectoryWriter, read_checkpoint
@@ -111,18 +111,31 @@ def build_stepper(cfg: SimulationConfig) -> Stepper:
 
 
 def initial_state(cfg: SimulationConfig) -> RodState:
-    """Straight rod along +x, first centre at ``(0, 0, wall_height or 0)``, seeded tilts.
+    """The starting shape: the straight rod (or a frame of an earlier run), seeded tilts.
 
-    Every segment's orientation is the identity rotated by ``exp(α d1) exp(β d2)``
-    with ``α, β`` independent and uniform in ``±perturbation`` (radians), drawn
-    from ``numpy.random.default_rng(seed)`` (α for all segments, then β); the
-    centres then follow from the robot arm. ``perturbation = 0`` gives the
-    exactly straight, planar start.
+    The base shape is the straight rod along +x with its first centre at
+    ``(0, 0, wall_height or 0)``, or, with ``[initial] start_from``, the orientations
+    and first centre of a frame of that run file (:func:`start_frame`). Every segment's
+    orientation is then rotated in its own frame by ``exp(α d1) exp(β d2)``, with
+    ``α, β`` independent and uniform in ``±perturbation`` (radians), drawn from
+    ``numpy.random.default_rng(seed)`` (α for all segments, then β); the centres follow
+    from the robot arm. ``perturbation = 0`` on the straight rod gives the exactly
+    straight, planar start.
+
+    Raises
+    ------
+    ConfigError
+        If ``start_from`` cannot be used (see :func:`start_frame`), or its frame lies
+        below ``2a`` from the wall.
     """
     f = cfg.filament
     n = f.segments
-    quats = np.zeros((n, 4))
-    quats[:, 0] = 1.0
+    if cfg.initial.start_from is None:
+        first = np.array([0.0, 0.0, cfg.fluid.wall_height or 0.0])
+        quats = np.zeros((n, 4))
+        quats[:, 0] = 1.0
+    else:
+        first, quats = start_frame(cfg)
     p = cfg.initial.perturbation
     if p > 0.0:
         rng = np.random.default_rng(cfg.initial.seed)
@@ -132,12 +145,88 @@ def initial_state(cfg: SimulationConfig) -> RodState:
         about_d1[:, 0] = alpha
         about_d2 = np.zeros((n, 3))
         about_d2[:, 1] = beta
-        quats = quat_mul_many(exp_map_many(about_d1), exp_map_many(about_d2))
+        tilts = quat_mul_many(exp_map_many(about_d1), exp_map_many(about_d2))
+        quats = quat_mul_many(quats, tilts)
     tangents = frames(quats)[:, :, 0]
-    pos = np.zeros((n, 3))
-    pos[0, 2] = cfg.fluid.wall_height or 0.0
+    pos = np.empty((n, 3))
+    pos[0] = first
     pos[1:] = pos[0] + np.cumsum(0.5 * f.spacing * (tangents[:-1] + tangents[1:]), axis=0)
+    if cfg.wall and cfg.initial.start_from is not None:
+        low = int(np.argmin(pos[:, 2]))
+        if pos[low, 2] < 2.0 * f.radius:
+            key = "[initial] start_from"
+            raise ConfigError(f"{key}: segment {low} of the starting frame is at height "
+                              f"{pos[low, 2]:.4g}, below 2a = {2.0 * f.radius:.4g} from the wall "
+                              "(the limit of validity of the wall hydrodynamics).", key)
     return RodState.at_rest(pos, quats)
+
+
+def start_frame(cfg: SimulationConfig) -> tuple[np.ndarray, np.ndarray]:
+    """First centre and orientations of the frame ``[initial] start_frame`` of ``start_from``.
+
+    Parameters
+    ----------
+    cfg : SimulationConfig
+        With ``initial.start_from`` set.
+
+    Returns
+    -------
+    first : ndarray, shape (3,)
+        Centre of segment 0 (length).
+    quaternions : ndarray, shape (N, 4)
+        Orientations (scalar first), normalised.
+
+    Raises
+    ------
+    ConfigError
+        If the file is missing or not a run file, the frame is out of range or not
+        finite, or the file's segment count or spacing differs from the configuration.
+    """
+    import h5py
+
+    key = "[initial] start_from"
+    path = Path(cfg.initial.start_from)
+    if not path.is_file():
+        raise ConfigError(f"{key} = {str(path)!r}: no such file.", key)
+    n = cfg.filament.segments
+    index = -1 if cfg.initial.start_frame is None else cfg.initial.start_frame
+    try:
+        with h5py.File(path, "r") as fh:
+            if "position" not in fh or "quaternion" not in fh:
+                raise ConfigError(f"{key} = {str(path)!r} is not a run file: it has no "
+                                  "'position' and 'quaternion' variables.", key)
+            position, quaternion = fh["position"], fh["quaternion"]
+            if position.ndim != 3 or position.shape[2] != 3 or \
+                    quaternion.shape != position.shape[:2] + (4,):
+                raise ConfigError(f"{key} = {str(path)!r}: 'position' {position.shape} and "
+                                  f"'quaternion' {quaternion.shape} must have shapes "
+                                  "(frames, N, 3) and (frames, N, 4).", key)
+            frames_, segments = position.shape[:2]
+            if segments != n:
+                raise ConfigError(f"{key} = {str(path)!r} has {segments} segments; "
+                                  f"[filament] segments is {n}. They must agree.", key)
+            spacing = fh.attrs.get("spacing")
+            if spacing is not None and not np.isclose(float(np.ravel(spacing)[0]),
+                                                      cfg.filament.spacing, rtol=1e-9):
+                raise ConfigError(f"{key} = {str(path)!r} has spacing "
+                                  f"{float(np.ravel(spacing)[0])!r}; [filament] spacing is "
+                                  f"{cfg.filament.spacing!r}. They must agree.", key)
+            if not -frames_ <= index < frames_:
+                raise ConfigError(f"[initial] start_frame = {index} is out of range: "
+                                  f"{str(path)!r} has {frames_} frames (0 to {frames_ - 1}, "
+                                  f"or -1 to -{frames_}).", "[initial] start_frame")
+            first = np.asarray(position[index, 0], dtype=float)
+            quats = np.asarray(quaternion[index], dtype=float)
+    except OSError as exc:
+        raise ConfigError(f"{key} = {str(path)!r} cannot be read as a run file ({exc}).",
+                          key) from None
+    norms = np.linalg.norm(quats, axis=1)
+    if not (np.isfinite(first).all() and np.isfinite(quats).all()) or \
+            np.abs(norms - 1.0).max() > 1e-6:
+        raise ConfigError(f"frame {index} of {key} = {str(path)!r} is not a valid state "
+                          "(non-finite values, or quaternions that are not unit).",
+                          "[initial] start_frame")
+    return first, quats / norms[:, None]
 
 
 def file_attributes(cfg: SimulationConfig) -> dict:

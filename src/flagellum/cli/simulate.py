@@ -94,7 +94,7 @@ def simulate(
                 result = run(cfg, output, resume=resume, progress=update)
         else:
             result = run(cfg, output, resume=resume)
-    except ResumeError as exc:
+    except (ResumeError, ConfigError) as exc:  # ConfigError: an unusable [initial] start_from
         fail(str(exc), code=2)
     except KeyboardInterrupt as exc:
         fail(f"{exc}; every saved step is in {output}; continue with --resume", code=130)
