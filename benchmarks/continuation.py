@@ -29,6 +29,8 @@ import math
 from pathlib import Path
 
 import numpy as np
+from stability_map import PER_BEAT as FRAMES_PER_BEAT
+from stability_map import extent_per_beat
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "docs" / "thesis_labels" / "continuation.json"
@@ -38,7 +40,6 @@ PATHS = {
     "B": [(5, 18), (5, 15), (5, 12), (5, 10), (5, 8), (5, 6), (5, 5)],
 }
 STEPS_PER_BEAT = 60
-FRAMES_PER_BEAT = 20
 
 
 def stage(s: float, a: float, tensors: str, beats: int, start: Path | None,
@@ -65,10 +66,7 @@ def stage(s: float, a: float, tensors: str, beats: int, start: Path | None,
 
     with h5py.File(path, "r") as f:
         position = np.asarray(f["position"][...], dtype=float)
-    x = position - position.mean(axis=1, keepdims=True)
-    extent = np.linalg.svd(x, compute_uv=False)[:, 2] / math.sqrt(position.shape[1]) / cfg.length
-    per_beat = [float(np.median(extent[1 + FRAMES_PER_BEAT * j: 1 + FRAMES_PER_BEAT * (j + 1)]))
-                for j in range(beats)]
+    per_beat = extent_per_beat(position, cfg.length)
     rep = analyze(str(path), skip_cycles=beats // 2)
     return {
         "S": s, "A": a, "status": status, "label": rep["beat_type"],

@@ -1,6 +1,7 @@
 """How much motion does the reference solver's acceptance test leave unresolved?
 
     python benchmarks/reference_tolerance.py   # -> docs/thesis_labels/reference_tolerance.json
+    python benchmarks/reference_tolerance.py --dynamics   # + runs at the reference dt (~10 min)
 
 The authors' solver steps with dt = μΔL⁴/K_B (1.6e-7 for the thesis's filament) and
 accepts a step when every position and Lie-algebra residual component is below 1e-6
@@ -13,6 +14,14 @@ of the segments (and the rms segment speed) over the last 5 of 10 beats of a con
 run (default step) at k = 2π, A = 5 for several S, and reports the ratio, with the
 number of reference steps per beat. It also reports, from the oracle files, how fast
 the reference's own error (its 1e-6 run minus its 1e-10 re-solve) grows per step.
+
+With ``--dynamics`` it also runs our solver the reference's way, at dt = μΔL⁴/K_B with
+tolerance 1e-6 (and, for comparison, 1e-10), with the authors' couplings, at S = 5
+(12 beats) and S = 3 (5 beats), A = 5, k = 2π, from the straight rod with 1e-4 rad
+seeded tilts. It records the out-of-plane extent per beat, the roll rate and the label
+of the beats after the first two: does a loose tolerance at the tiny step keep the
+out-of-plane perturbation alive, or make the beat roll? ``--dynamics-S 5`` runs one S
+only (the others are kept from the JSON).
 """
 
 from __future__ import annotations
@@ -76,7 +85,51 @@ def reference_error_growth() -> dict:
     return out
 
 
+#: S -> beats of the runs at the reference dt (a reference step costs about 0.2 ms here)
+DYNAMICS = {5.0: 12.0, 3.0: 5.0}
+
+
+def dynamics(s: float, tolerance: float, beats: float) -> dict:
+    """Our solver at the reference's dt and the given tolerance (authors' couplings)."""
+    import tempfile
+
+    import h5py
+
+    from flagellum import SimulationConfig
+    from flagellum.analysis import analyze
+    from flagellum.simulation import run
+
+    cfg = SimulationConfig(
+        fluid={"tensors": "authors"},
+        driving={"S": [0.0, 0.0, s], "A": [0.0, 0.0, 5.0], "k": [0.0, 0.0, 2 * math.pi]},
+        time={"dt": "reference", "beat_cycles": beats},
+        initial={"perturbation": 1e-4},
+        solver={"tolerance": tolerance},
+        output={"per_beat": 20},
+    )
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "run.nc"
+        status = run(cfg, path).status
+        with h5py.File(path, "r") as f:
+            pos = np.asarray(f["position"][...], dtype=float)
+        rep = analyze(str(path), skip_cycles=2)
+    from stability_map import extent_per_beat
+
+    per_beat = [float(f"{v:.3g}") for v in extent_per_beat(pos, cfg.length)]
+    return {"S": s, "tolerance": tolerance, "beats": beats, "status": status,
+            "extent_per_beat": per_beat, "label": rep["beat_type"],
+            "roll_rate": rep["roll_rate"], "roll_activity": rep["roll_activity"]}
+
+
 def main() -> None:
+    import argparse
+
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--dynamics", action="store_true",
+                   help="also run S = 3, 5 at the reference dt with tolerance 1e-6 and 1e-10")
+    p.add_argument("--dynamics-S", type=float, nargs="+", default=list(DYNAMICS),
+                   choices=list(DYNAMICS), help="which S to run with --dynamics")
+    args = p.parse_args()
     rows = {}
     for s in (2, 3, 5, 7, 9):
         row = rates(float(s), 5.0, 2 * math.pi)
@@ -98,6 +151,17 @@ def main() -> None:
         for name, g in result["reference_error_growth"].items():
             print(f"{name}: error grows {g['position_error_per_step']:.2g} (position), "
                   f"{g['quaternion_error_per_step']:.2g} (quaternion) per step")
+    earlier = json.loads(OUT.read_text()).get("dynamics", {}) if OUT.exists() else {}
+    result["dynamics"] = earlier
+    if args.dynamics:
+        for s in args.dynamics_S:
+            for tol in (1e-6, 1e-10):
+                d = dynamics(s, tol, DYNAMICS[s])
+                result["dynamics"][f"S{s:g}_tol{tol:g}"] = d
+                print(f"reference dt, S = {s:g}, tolerance {tol:g}: {d['label']}, σ3/L per "
+                      f"beat {d['extent_per_beat']}, roll activity {d['roll_activity']:.2g}",
+                      flush=True)
+                OUT.write_text(json.dumps(result, indent=1))
     OUT.write_text(json.dumps(result, indent=1))
 
 

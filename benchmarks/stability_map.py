@@ -58,9 +58,9 @@ def config(s: float, a: float, k: float, tensors: str, beats: int, perturbation:
 
 def extent_per_beat(position: np.ndarray, length: float) -> np.ndarray:
     """Median σ3/L per beat of centrelines ``position`` (T, N, 3) saved PER_BEAT a beat."""
-    x = position - position.mean(axis=1, keepdims=True)
-    sv = np.linalg.svd(x, compute_uv=False) / math.sqrt(position.shape[1])
-    e = sv[:, 2] / length
+    from flagellum.analysis.geometry import principal_extents
+
+    e = principal_extents(position)[:, 2] / length
     n = (len(e) - 1) // PER_BEAT
     return np.array([np.median(e[1 + i * PER_BEAT: 1 + (i + 1) * PER_BEAT]) for i in range(n)])
 

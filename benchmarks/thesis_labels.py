@@ -120,10 +120,10 @@ def out_of_plane_history(path: Path, per_beat: int = 20) -> dict:
     with h5py.File(path, "r") as f:
         pos = np.asarray(f["position"][...], dtype=float)
         length = float(np.ravel(f.attrs["length"])[0])
+    from flagellum.analysis.geometry import principal_extents
+
     ok = np.isfinite(pos).all(axis=(1, 2))
-    pos = pos[ok]
-    x = pos - pos.mean(axis=1, keepdims=True)
-    sv = np.linalg.svd(x, compute_uv=False) / math.sqrt(pos.shape[1])  # (T, 3)
+    sv = principal_extents(pos[ok])  # (T, 3)
     ratio = sv[:, 2] / np.maximum(sv[:, 1], 1e-300)
     extent = sv[:, 2] / length
     n = (len(ratio) - 1) // per_beat

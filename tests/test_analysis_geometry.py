@@ -147,3 +147,20 @@ def test_inextensible_synthetic_waveforms():
         tr = gen(n_cycles=1, frames_per_beat=4)
         length = geo.fit_centreline(tr.position).length
         np.testing.assert_allclose(length, 1.0, rtol=2e-3)
+
+
+def test_principal_extents_of_an_ellipse_in_a_tilted_plane():
+    """Points evenly spread in angle on an ellipse with semi-axes a, b: RMS extents
+    a/√2, b/√2 and 0, whatever the plane's orientation and position; a line has one."""
+    a, b = 3.0, 1.2
+    phi = np.linspace(0, 2 * np.pi, 400, endpoint=False)
+    ellipse = np.stack([a * np.cos(phi), b * np.sin(phi), np.zeros_like(phi)], axis=1)
+    frames = np.stack([ellipse @ sy.random_rotation(i).T + [i, -2.0, 5.0] for i in range(3)])
+    sigma = geo.principal_extents(frames)
+    np.testing.assert_allclose(sigma[:, 0], a / np.sqrt(2), rtol=1e-12)
+    np.testing.assert_allclose(sigma[:, 1], b / np.sqrt(2), rtol=1e-12)
+    assert np.abs(sigma[:, 2]).max() < 1e-12
+    line = np.linspace(0, 1, 11)[:, None] * np.array([[1.0, 2.0, 2.0]])
+    s_line = geo.principal_extents(line[None])[0]
+    assert s_line[0] == pytest.approx(3 * np.std(np.linspace(0, 1, 11)), rel=1e-12)
+    assert np.abs(s_line[1:]).max() < 1e-12

@@ -17,12 +17,12 @@ import numpy as np
 import pytest
 
 from flagellum import SimulationConfig, simulate
+from flagellum.analysis.geometry import principal_extents
 
 
 def out_of_plane_extent(position: np.ndarray) -> np.ndarray:
     """σ3 / L of the centred centreline of each frame (position (T, N, 3), L = 1)."""
-    x = position - position.mean(axis=1, keepdims=True)
-    return np.linalg.svd(x, compute_uv=False)[:, 2] / math.sqrt(position.shape[1])
+    return principal_extents(position)[:, 2]
 
 
 def run(a: float, tensors: str, beats: int) -> np.ndarray:

@@ -551,6 +551,26 @@ class BeatPlane:
         return self.sigma[:, 2] / np.maximum(self.sigma[:, 1], 1e-300)
 
 
+def principal_extents(points: np.ndarray) -> np.ndarray:
+    """RMS extents of each frame's centred points along its principal directions.
+
+    Parameters
+    ----------
+    points : array_like, shape (T, N, D)
+        Centrelines (D = 2 or 3), in length units.
+
+    Returns
+    -------
+    ndarray, shape (T, D)
+        ``sigma_1 >= ... >= sigma_D`` per frame (length units): the singular values of
+        the centred points over ``sqrt(N)``. For 3D data ``sigma_3`` is the out-of-plane
+        extent about the best-fit plane, ``sigma_3 / sigma_2`` its flatness.
+    """
+    x = np.asarray(points, dtype=float)
+    xc = x - x.mean(axis=-2, keepdims=True)
+    return np.linalg.svd(xc, compute_uv=False) / np.sqrt(x.shape[-2])
+
+
 def beat_plane(
     points: np.ndarray, degenerate_ratio: float = 0.8, inertia: float = 0.25
 ) -> BeatPlane:
@@ -589,7 +609,7 @@ def beat_plane(
     centroid = x.mean(axis=1)
     xc = x - centroid[:, None, :]
     _, sv, vt = np.linalg.svd(xc, full_matrices=False)
-    sigma = sv / np.sqrt(n)
+    sigma = sv / np.sqrt(n)  # principal_extents, from the same decomposition
     cov = np.einsum("tni,tnj->tij", xc, xc) / n
     axes = np.empty((t_count, 3, 3))
     degenerate = sigma[:, 2] > degenerate_ratio * np.maximum(sigma[:, 1], 1e-300)
