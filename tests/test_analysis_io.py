@@ -139,3 +139,21 @@ def test_tracker_style_file_with_valid_flags(tmp_path, wave):
     back = read_trajectory(path)
     assert back.n_frames == wave.n_frames - 2 and back.ndim == 2
     assert 3 not in np.searchsorted(wave.time, back.time)
+
+
+def test_skipped_transient_is_not_analysed():
+    """With the driving frequency known, --skip-cycles drops the transient before the
+    per-frame geometry: frames there need not even be valid centrelines, and the report is
+    that of the record from the first kept frame on (n_frames still counts them all)."""
+    from flagellum.analysis import analyze
+
+    w = sy.planar_wave(n_cycles=14, roll=0.05, frames_per_beat=32)
+    pos = w.position.copy()
+    pos[:64] = pos[:64, :1]  # the first two beats: every point at the head
+    skipped = analyze(Trajectory(w.time, pos, None, dict(w.attrs)), skip_cycles=2.0)
+    cut = analyze(Trajectory(w.time[64:], w.position[64:], None, dict(w.attrs)))
+    assert skipped["beat_type"] == cut["beat_type"] == "rolling-planar"
+    for key in ("roll_rate", "swimming_speed", "beat_frequency", "mean_curvature"):
+        assert skipped[key] == pytest.approx(cut[key], rel=1e-9), key
+    np.testing.assert_allclose(skipped["pod_variance"], cut["pod_variance"], rtol=1e-9)
+    assert skipped["n_frames"] == w.n_frames and skipped["n_frames_analysed"] == w.n_frames - 64

@@ -208,6 +208,19 @@ def _amplitude_change(time: np.ndarray, fluct: np.ndarray, f_beat: float | None)
     return float(change)
 
 
+def _first_frame_after(time: np.ndarray, t_start: float) -> int:
+    """Index of the first frame at or after ``t_start`` (to rounding)."""
+    return int(np.searchsorted(time, t_start - 1e-9 * max(abs(t_start), 1.0)))
+
+
+def _check_enough(remaining: int, skip_cycles: float) -> None:
+    if remaining < MIN_FRAMES:
+        raise TrajectoryError(
+            f"after discarding {skip_cycles:g} cycles only {remaining} frames remain; "
+            f"the analysis needs at least {MIN_FRAMES}."
+        )
+
+
 def _finite(x: Any) -> Any:
     if x is None:
         return None
@@ -304,6 +317,18 @@ def compute(
         if q_u is not None:
             q_u = q_u / np.linalg.norm(q_u, axis=-1, keepdims=True)
         traj = Trajectory(t_u, pos_u, q_u, dict(traj.attrs), traj.source)
+    n_frames_total = traj.n_frames
+    if skip_cycles and skip_cycles > 0 and f_drive is not None:
+        # the transient is known in time: drop it before the per-frame geometry (which
+        # dominates the cost), rather than fitting every frame and discarding most
+        cut = _first_frame_after(traj.time, traj.time[0] + float(skip_cycles) / f_drive)
+        _check_enough(n_frames_total - cut, skip_cycles)
+        traj = Trajectory(traj.time[cut:], traj.position[cut:],
+                          None if traj.quaternion is None else traj.quaternion[cut:],
+                          dict(traj.attrs), traj.source)
+        skip_done = True
+    else:
+        skip_done = False
     time = traj.time
     dim = traj.ndim
     length_attr = traj.attrs.get("length")
@@ -363,19 +388,14 @@ def compute(
             "(in units of the driving frequency) is null"
         )
     start = 0
-    if skip_cycles and skip_cycles > 0:
+    if skip_cycles and skip_cycles > 0 and not skip_done:
         if f_ref is None:
             raise TrajectoryError(
                 "cannot discard cycles: no driving frequency is known and "
                 "no beat was detected; give --drive-frequency."
             )
-        t_start = time[0] + float(skip_cycles) / f_ref
-        start = int(np.searchsorted(time, t_start - 1e-9 * max(abs(t_start), 1.0)))
-    if traj.n_frames - start < MIN_FRAMES:
-        raise TrajectoryError(
-            f"after discarding {skip_cycles:g} cycles only {traj.n_frames - start} frames remain; "
-            f"the analysis needs at least {MIN_FRAMES}."
-        )
+        start = _first_frame_after(time, time[0] + float(skip_cycles) / f_ref)
+        _check_enough(traj.n_frames - start, skip_cycles)
     win = slice(start, traj.n_frames)
     t = time[win]
     dt = float(np.median(np.diff(t)))
@@ -609,7 +629,7 @@ def compute(
     report = {
         "source": traj.source,
         "dimension": dim,
-        "n_frames": traj.n_frames,
+        "n_frames": n_frames_total,
         "n_frames_analysed": int(t.size),
         "n_points": traj.n_points,
         "time_start": float(t[0]),
