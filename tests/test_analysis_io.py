@@ -157,3 +157,17 @@ def test_skipped_transient_is_not_analysed():
         assert skipped[key] == pytest.approx(cut[key], rel=1e-9), key
     np.testing.assert_allclose(skipped["pod_variance"], cut["pod_variance"], rtol=1e-9)
     assert skipped["n_frames"] == w.n_frames and skipped["n_frames_analysed"] == w.n_frames - 64
+
+
+def test_simulation_files_are_exact_data_noisy_tracks_are_smoothed():
+    """Files with the simulator's title are interpolated whatever the noise estimate says
+    (a strongly bent discrete chain can reach the smoothing threshold); the same points
+    without the title, with a little noise, are smoothed."""
+    from flagellum import SIMULATION_TITLE
+    from flagellum.analysis import analyze
+
+    w = sy.planar_wave(n_cycles=6, noise=2e-3)
+    plain = analyze(Trajectory(w.time, w.position, None, dict(w.attrs)))
+    sim = analyze(Trajectory(w.time, w.position, None, {**w.attrs, "title": SIMULATION_TITLE}))
+    assert plain["smoothed"] is True
+    assert sim["smoothed"] is False

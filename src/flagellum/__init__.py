@@ -13,6 +13,10 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
+#: the ``title`` attribute of the simulator's run files (docs/trajectory-format.md); the
+#: analysis treats files that carry it as exact data
+SIMULATION_TITLE = "flagellum simulation"
+
 _LAZY = {
     "SimulationConfig": "flagellum.config",
     "load_config": "flagellum.config",
@@ -20,7 +24,7 @@ _LAZY = {
     "simulate": "flagellum.simulation",
 }
 
-__all__ = [*_LAZY, "__version__"]
+__all__ = [*_LAZY, "SIMULATION_TITLE", "__version__"]
 
 
 def __getattr__(name: str):

@@ -231,10 +231,10 @@ def start_frame(cfg: SimulationConfig) -> tuple[np.ndarray, np.ndarray]:
 
 def file_attributes(cfg: SimulationConfig) -> dict:
     """Root attributes of a run file (``docs/trajectory-format.md``)."""
-    from flagellum import __version__
+    from flagellum import SIMULATION_TITLE, __version__
 
     return {
-        "title": "flagellum simulation",
+        "title": SIMULATION_TITLE,
         "flagellum_version": __version__,
         "config_toml": cfg.to_toml(),
         "length": float(cfg.length),

@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from flagellum import SIMULATION_TITLE
 from flagellum.analysis import geometry as geo
 from flagellum.analysis import spectra as spec
 from flagellum.analysis import swimming as swim
@@ -339,8 +340,12 @@ def compute(
     except (TypeError, ValueError):
         length_attr = None
 
-    # -- geometry of every frame
-    cl_all = geo.fit_centreline(traj.position, n_points=n_points, smoothing=smoothing)
+    # -- geometry of every frame. Our simulator's files are exact: for strongly bent 3D
+    # beats the noise estimate of the discrete chain reaches the smoothing threshold
+    # (2-5e-5 against 2e-5 for N = 50), so do not let it decide for them.
+    exact = traj.attrs.get("title") == SIMULATION_TITLE
+    cl_all = geo.fit_centreline(traj.position, n_points=n_points, smoothing=smoothing,
+                                noise=0.0 if exact else None)
     kappa_all, tau_all = geo.frenet(cl_all, torsion_eps=torsion_eps)
     plane_all = geo.beat_plane(cl_all.r) if dim == 3 else None
     omega_all = s_omega = None
