@@ -43,7 +43,7 @@ STEPS_PER_BEAT = 60
 
 
 def stage(s: float, a: float, tensors: str, beats: int, start: Path | None,
-          path: Path) -> dict:
+          path: Path, reuse: bool = False) -> dict:
     """Run one stage into ``path``, from the last frame of ``start`` (None: the seeded
     straight rod), and label its second half."""
     from flagellum import SimulationConfig
@@ -60,12 +60,15 @@ def stage(s: float, a: float, tensors: str, beats: int, start: Path | None,
         solver={"max_retries": 8},
         output={"per_beat": FRAMES_PER_BEAT},
     )
-    path.unlink(missing_ok=True)
-    status = run(cfg, path).status
     import h5py
 
+    if not (reuse and path.exists()):
+        path.unlink(missing_ok=True)
+        run(cfg, path)
     with h5py.File(path, "r") as f:
         position = np.asarray(f["position"][...], dtype=float)
+        status = f.attrs["status"]
+    status = status.decode() if isinstance(status, bytes) else str(status)
     per_beat = extent_per_beat(position, cfg.length)
     rep = analyze(str(path), skip_cycles=beats // 2)
     return {
@@ -81,6 +84,8 @@ def main() -> None:
     p.add_argument("--paths", nargs="+", default=list(PATHS), choices=list(PATHS))
     p.add_argument("--path", help='a custom path "S,A;S,A;..." (stored as "custom")')
     p.add_argument("--beats", type=int, default=25, help="beat cycles per stage")
+    p.add_argument("--reuse", action="store_true",
+                   help="re-analyse the stage files in out/continuation/ instead of simulating")
     args = p.parse_args()
     paths = {k: PATHS[k] for k in args.paths}
     if args.path:
@@ -93,7 +98,7 @@ def main() -> None:
             start, rows = None, []
             for s, a in path:
                 nc = RUNS / f"{tensors}_{name}_S{s:g}_A{a:g}.nc"
-                row = stage(s, a, tensors, args.beats, start, nc)
+                row = stage(s, a, tensors, args.beats, start, nc, args.reuse)
                 rows.append(row)
                 start = nc
                 print(f"{tensors:10s} path {name}: S={s:g} A={a:g} {row['label']:14s} "

@@ -94,29 +94,34 @@ def growth_rate(extent: np.ndarray) -> tuple[float | None, str]:
 
 
 def one(s: float, a: float, k: float, tensors: str, beats: int, skip: int,
-        perturbation: float) -> dict:
+        perturbation: float, reuse: bool = False) -> dict:
+    """Simulate (or, with ``reuse``, re-read) one point and analyse it."""
+    import h5py
+
     from flagellum.analysis import analyze
     from flagellum.simulation import run
 
     RUNS.mkdir(parents=True, exist_ok=True)
     path = RUNS / f"{tensors}_S{s:g}_A{a:g}_k{k / math.pi:g}pi.nc"
-    path.unlink(missing_ok=True)
-    t0 = time.perf_counter()
-    result = run(config(s, a, k, tensors, beats, perturbation), path)
-    seconds = time.perf_counter() - t0
-    import h5py
-
+    seconds = None
+    if not (reuse and path.exists()):
+        path.unlink(missing_ok=True)
+        t0 = time.perf_counter()
+        run(config(s, a, k, tensors, beats, perturbation), path)
+        seconds = time.perf_counter() - t0
     with h5py.File(path, "r") as f:
         pos = np.asarray(f["position"][...], dtype=float)
+        status = f.attrs["status"]
+    status = status.decode() if isinstance(status, bytes) else str(status)
     ext = extent_per_beat(pos, 1.0)
-    if result.status != "completed" or len(ext) < 2:
+    if status != "completed" or len(ext) < 2:
         rate, trend, rep = None, "failed", {"beat_type": "failed"}
     else:
         rate, trend = growth_rate(ext)
         rep = analyze(str(path), skip_cycles=skip)
     return {
         "S": s, "A": a, "k_over_pi": k / math.pi, "tensors": tensors, "beats": beats,
-        "skip": skip, "perturbation": perturbation, "status": result.status, "seconds": seconds,
+        "skip": skip, "perturbation": perturbation, "status": status, "seconds": seconds,
         "label": rep["beat_type"], "confidence": rep.get("beat_type_confidence"),
         "roll_rate": rep.get("roll_rate"), "out_of_plane": rep.get("out_of_plane"),
         "growth_per_beat": rate, "trend": trend,
@@ -192,6 +197,8 @@ def main() -> None:
     p.add_argument("--perturbation", type=float, default=1e-4,
                    help="seeded tilts (rad); 1e-4 puts σ3/L near 1e-6, above the floor")
     p.add_argument("--figure-only", action="store_true")
+    p.add_argument("--reuse", action="store_true",
+                   help="re-analyse the run files in out/stability_map/ instead of simulating")
     args = p.parse_args()
     results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
     for r in results.values():  # re-derive the rates (cheap) in case WINDOW changed
@@ -201,13 +208,16 @@ def main() -> None:
         for t in args.tensors:
             for s in args.S:
                 for a in args.A:
+                    key = f"{t}/k{args.k_over_pi:g}pi/S{s:g}/A{a:g}"
                     r = one(s, a, args.k_over_pi * math.pi, t, args.beats, args.skip,
-                            args.perturbation)
-                    results[f"{t}/k{args.k_over_pi:g}pi/S{s:g}/A{a:g}"] = r
+                            args.perturbation, args.reuse)
+                    if r["seconds"] is None:  # reused: keep the timing
+                        r["seconds"] = results.get(key, {}).get("seconds")
+                    results[key] = r
                     write_results(results)
                     print(f"{t:10s} S={s:g} A={a:g}: {r['label']:14s} growth "
                           f"{r['growth_per_beat']} ({r['trend']}) roll {r['roll_rate']} "
-                          f"[{r['seconds']:.0f} s]", flush=True)
+                          f"[{r['seconds'] or float('nan'):.0f} s]", flush=True)
     figure(results)
 
 
