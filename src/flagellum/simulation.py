@@ -151,14 +151,38 @@ def initial_state(cfg: SimulationConfig) -> RodState:
     pos = np.empty((n, 3))
     pos[0] = first
     pos[1:] = pos[0] + np.cumsum(0.5 * f.spacing * (tangents[:-1] + tangents[1:]), axis=0)
-    if cfg.wall and cfg.initial.start_from is not None:
-        low = int(np.argmin(pos[:, 2]))
-        if pos[low, 2] < 2.0 * f.radius:
-            key = "[initial] start_from"
-            raise ConfigError(f"{key}: segment {low} of the starting frame is at height "
-                              f"{pos[low, 2]:.4g}, below 2a = {2.0 * f.radius:.4g} from the wall "
-                              "(the limit of validity of the wall hydrodynamics).", key)
+    # a frame of another run is refused below 2a; the straight rod starts at wall_height
+    # >= 2a (checked with the configuration), and a seeded dip below it stops the run
+    from_run = cfg.wall and cfg.initial.start_from is not None
+    below = below_wall_limit(pos, f.radius) if from_run else None
+    if below is not None:
+        low, z = below
+        key = "[initial] start_from"
+        raise ConfigError(f"{key}: segment {low} of the starting frame is at height {z:.4g}, "
+                          f"below 2a = {2.0 * f.radius:.4g} from the wall (the limit of "
+                          "validity of the wall hydrodynamics).", key)
     return RodState.at_rest(pos, quats)
+
+
+def below_wall_limit(positions: np.ndarray, radius: float) -> tuple[int, float] | None:
+    """The lowest segment and its height when it is below ``2a`` from the wall at ``z = 0``.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (N, 3)
+        Segment centres (length).
+    radius : float
+        Segment radius a (length).
+
+    Returns
+    -------
+    (int, float) or None
+        ``(segment, height)`` of the lowest segment if its height is below ``2a``, the
+        limit of validity of the wall hydrodynamics; else None.
+    """
+    low = int(np.argmin(positions[:, 2]))
+    z = float(positions[low, 2])
+    return (low, z) if z < 2.0 * radius else None
 
 
 def start_frame(cfg: SimulationConfig) -> tuple[np.ndarray, np.ndarray]:
@@ -392,16 +416,15 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
                     writer.commit(_checkpoint(), status)
             if progress is not None:
                 progress(control.fraction(state), state.time, state.step)
-            if cfg.wall:
-                low = int(np.argmin(state.positions[:, 2]))
-                z = float(state.positions[low, 2])
-                if z < two_a:
-                    status = (
-                        f"stopped: segment {low} reached height {z:.4g} above the wall at "
-                        f"t = {state.time:.6g}, below 2a = {two_a:.4g}, the limit of validity "
-                        "of the wall hydrodynamics"
-                    )
-                    break
+            below = below_wall_limit(state.positions, cfg.filament.radius) if cfg.wall else None
+            if below is not None:
+                low, z = below
+                status = (
+                    f"stopped: segment {low} reached height {z:.4g} above the wall at "
+                    f"t = {state.time:.6g}, below 2a = {two_a:.4g}, the limit of validity "
+                    "of the wall hydrodynamics"
+                )
+                break
         else:
             status = "completed"
     except _Interrupt as exc:
