@@ -56,13 +56,18 @@ def config(s: float, a: float, k: float, tensors: str, beats: int, perturbation:
     )
 
 
+def per_beat_median(values: np.ndarray, per_beat: int = PER_BEAT) -> np.ndarray:
+    """Median per beat of a per-frame quantity (frame 0 at t = 0, then per_beat a beat)."""
+    n = (len(values) - 1) // per_beat
+    return np.array([np.median(values[1 + i * per_beat: 1 + (i + 1) * per_beat])
+                     for i in range(n)])
+
+
 def extent_per_beat(position: np.ndarray, length: float) -> np.ndarray:
     """Median σ3/L per beat of centrelines ``position`` (T, N, 3) saved PER_BEAT a beat."""
     from flagellum.analysis.geometry import principal_extents
 
-    e = principal_extents(position)[:, 2] / length
-    n = (len(e) - 1) // PER_BEAT
-    return np.array([np.median(e[1 + i * PER_BEAT: 1 + (i + 1) * PER_BEAT]) for i in range(n)])
+    return per_beat_median(principal_extents(position)[:, 2] / length)
 
 
 #: below this σ3/L the extent is the solver's noise floor (about 5e-9 L at the default

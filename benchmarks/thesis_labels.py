@@ -120,15 +120,15 @@ def out_of_plane_history(path: Path, per_beat: int = 20) -> dict:
     with h5py.File(path, "r") as f:
         pos = np.asarray(f["position"][...], dtype=float)
         length = float(np.ravel(f.attrs["length"])[0])
+    from stability_map import per_beat_median
+
     from flagellum.analysis.geometry import principal_extents
 
     ok = np.isfinite(pos).all(axis=(1, 2))
     sv = principal_extents(pos[ok])  # (T, 3)
     ratio = sv[:, 2] / np.maximum(sv[:, 1], 1e-300)
-    extent = sv[:, 2] / length
-    n = (len(ratio) - 1) // per_beat
-    rb = [float(np.median(ratio[1 + i * per_beat : 1 + (i + 1) * per_beat])) for i in range(n)]
-    eb = [float(np.median(extent[1 + i * per_beat : 1 + (i + 1) * per_beat])) for i in range(n)]
+    rb = [float(v) for v in per_beat_median(ratio, per_beat)]
+    eb = [float(v) for v in per_beat_median(sv[:, 2] / length, per_beat)]
     return {"flatness_per_beat": rb, "extent_per_beat": eb}
 
 
