@@ -212,3 +212,14 @@ def test_classify_thresholds_are_honoured():
     assert c.criteria["flatness"] == {"value": 0.1, "threshold": 0.25, "passed": True}
     near = classify({**feats, "flatness": 0.249}).confidence
     assert 0.5 <= near < 0.55 < c.confidence
+
+
+@pytest.mark.parametrize("noise", [0.005, 0.01])
+def test_noisy_positions_with_exact_orientations_stay_planar(noise):
+    """Noise of a quarter to half the point spacing on evenly spaced points that carry
+    orientations: Omega3 must not take the spacing noise (it was labelled complex, with
+    two modes carrying 0.84 and 0.69 of the variance)."""
+    label, r = _label(sy.planar_wave(n_cycles=12, noise=noise, seed=0))
+    assert r["curvature_source"] == "material Omega3" and r["smoothed"]
+    assert label == "planar", r["beat_type_reason"]
+    assert sum(r["pod_variance"][:2]) > 0.95

@@ -135,7 +135,7 @@ def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 
 def material_curvatures(
-    quaternion: np.ndarray, position: np.ndarray
+    quaternion: np.ndarray, position: np.ndarray, mean_spacing: bool = False
 ) -> tuple[np.ndarray, np.ndarray]:
     """Material curvatures and twist (Omega1, Omega2, Omega3) from segment orientations.
 
@@ -151,6 +151,10 @@ def material_curvatures(
         Orientations (w, x, y, z).
     position : ndarray, shape (T, P, 3)
         Segment centres.
+    mean_spacing : bool
+        Divide by the time average of each centre-to-centre distance instead of the
+        frame's own: for noisy positions of an inextensible filament, whose spacing
+        noise would otherwise go straight into Omega.
 
     Returns
     -------
@@ -171,6 +175,8 @@ def material_curvatures(
         scale = np.where(vnorm > 1e-15, angle / np.maximum(vnorm, 1e-300), 2.0)
     theta = rel[..., 1:] * scale[..., None]
     seg = np.linalg.norm(np.diff(np.asarray(position, dtype=float), axis=1), axis=-1)
+    if mean_spacing:
+        seg = np.broadcast_to(seg.mean(axis=0), seg.shape)
     omega = theta / seg[..., None]
     s_nodes = np.concatenate([[0.0], np.cumsum(seg.mean(axis=0))])
     return omega, 0.5 * (s_nodes[1:] + s_nodes[:-1])

@@ -355,7 +355,9 @@ def compute(
     except (TypeError, ValueError):
         drive_dir = None
     if traj.quaternion is not None:
-        omega_all, s_omega = geo.material_curvatures(traj.quaternion, traj.position)
+        # noisy positions (the fit smoothed them): do not let their spacing noise into Omega
+        omega_all, s_omega = geo.material_curvatures(traj.quaternion, traj.position,
+                                                     mean_spacing=cl_all.smoothed)
     if omega_all is not None and drive_dir == 2:
         signed_all, s_signed, source = omega_all[..., 2], s_omega, "material Omega3"
     elif dim == 3:
