@@ -47,6 +47,10 @@ class ResumeError(ValueError):
     """A run file cannot be resumed with the given configuration."""
 
 
+class OutputExistsError(FileExistsError):
+    """The output file exists and neither ``resume`` nor ``force`` was given."""
+
+
 @dataclass
 class RunResult:
     """Outcome of :func:`run`.
@@ -305,6 +309,7 @@ def run(
     path: str | os.PathLike[str] | None = None,
     *,
     resume: bool = False,
+    force: bool = False,
     progress: Callable[[float, float, int], None] | None = None,
     commit_interval: float | None = None,
 ) -> RunResult:
@@ -320,6 +325,9 @@ def run(
     resume : bool
         Continue the run in ``path`` from its checkpoint instead of starting anew.
         The configuration must match the stored one except for the run length.
+    force : bool
+        Replace an existing file at ``path`` (finished or not) with a new run. Without
+        it (and without ``resume``) an existing file is refused.
     progress : callable, optional
         Called as ``progress(fraction_done, time, steps)`` after every step.
     commit_interval : float, optional
@@ -330,12 +338,24 @@ def run(
     -------
     RunResult
 
+    Raises
+    ------
+    OutputExistsError
+        If ``path`` exists and neither ``resume`` nor ``force`` is given.
+    ResumeError
+        If ``resume`` is given and the file cannot be continued with ``cfg``.
+
     Notes
     -----
     BLAS is limited to one thread for the run: the solver's dense algebra is on
     (6N, 6N) matrices, for which threads only cost time (50x slower with a loaded
     machine), and sweeps run one simulation per core.
     """
+    if path is not None and not resume and not force and Path(path).exists():
+        raise OutputExistsError(
+            f"{path} already exists: pass force=True to replace it with a new run, or "
+            "resume=True to continue it (flagellum simulate: --force / --resume)"
+        )
     with threadpool_limits(limits=1, user_api="blas"):
         return _run(cfg, path, resume=resume, progress=progress, commit_interval=commit_interval)
 
@@ -469,7 +489,9 @@ def simulate(cfg: SimulationConfig, path: str | os.PathLike[str] | None = None,
     path : path-like, optional
         Also write the NetCDF file there (as ``flagellum simulate`` does).
     **kwargs
-        Passed to :func:`run` (``resume``, ``progress``).
+        Passed to :func:`run` (``resume``, ``force``, ``progress``). An existing file at
+        ``path`` is refused (:class:`OutputExistsError`) unless ``resume=True`` or
+        ``force=True``.
 
     Returns
     -------

@@ -246,6 +246,22 @@ def _unit_normalised(f: np.ndarray, p: np.ndarray, f_ref: float) -> tuple[np.nda
     return f / f_ref, p / pmax
 
 
+def _run_status(attrs: dict) -> str:
+    """The file's ``status`` attribute (``"completed"`` when it has none: tracks, arrays).
+
+    A simulation file's status is ``"completed"``, ``"stopped: <reason>"`` (wall
+    contact), ``"failed: <reason>"`` (no convergence) or ``"interrupted by <signal>"``
+    / ``"running"`` for a run that was cut off.
+    """
+    status = attrs.get("status")
+    if status is None:
+        return "completed"
+    if isinstance(status, bytes):
+        status = status.decode(errors="replace")
+    status = " ".join(str(status).split())
+    return status or "completed"
+
+
 # ----------------------------------------------------------------------------- compute
 
 
@@ -299,6 +315,12 @@ def compute(
         raise TrajectoryError(
             f"the trajectory has {traj.n_frames} frames; the analysis needs at least "
             f"{MIN_FRAMES} (and about ten beat cycles for every number to be meaningful)."
+        )
+    run_status = _run_status(traj.attrs)
+    if run_status != "completed":
+        notes.append(
+            f"the run ended early ({run_status}): everything here describes only the "
+            "frames before it stopped, not the beat the run was meant to reach"
         )
     # -- driving frequency
     omega_drive = None
@@ -633,8 +655,12 @@ def compute(
         nn = np.linalg.norm(normal_mean)
         normal_mean = normal_mean / nn if nn > 0 else None
 
+    reason = result.reason
+    if run_status != "completed":
+        reason = f"{reason}; but the run ended early ({run_status.split(':')[0]}), see notes"
     report = {
         "source": traj.source,
+        "status": run_status,
         "dimension": dim,
         "n_frames": n_frames_total,
         "n_frames_analysed": int(t.size),
@@ -648,7 +674,7 @@ def compute(
         "frequency_reference": "drive" if f_drive is not None else ("beat" if f_ref else None),
         "beat_type": result.label,
         "beat_type_confidence": result.confidence,
-        "beat_type_reason": result.reason,
+        "beat_type_reason": reason,
         "classification": result.to_dict(),
         "beat_frequency": (f_beat / f_drive) if (f_beat and f_drive) else None,
         "beat_frequency_hz": f_beat,

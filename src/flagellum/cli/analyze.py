@@ -2,8 +2,9 @@
 
 All three read any NetCDF/HDF5 file with ``time`` and ``position`` in its root
 group (see ``docs/analysis.md``). Bad input gives a one-paragraph message on
-stderr and exit status 2; an unexpected failure exit status 1 (set
-``FLAGELLUM_DEBUG=1`` for the traceback).
+stderr and exit status 2; an output that cannot be written exit status 4; an
+interrupt 130; an unexpected failure exit status 1 (set ``FLAGELLUM_DEBUG=1`` for
+the traceback). See :mod:`flagellum.cli._errors`.
 """
 
 from __future__ import annotations
@@ -18,42 +19,80 @@ from typing import Annotated, Any
 import typer
 
 from flagellum.cli import app
+from flagellum.cli._errors import EXIT_BAD_INPUT, EXIT_BUG, fail
+from flagellum.cli._output import (
+    atomic_output,
+    check_output,
+    check_outputs,
+    interrupted,
+    partial_path,
+    write_failed,
+)
 
 SKIP_HELP = "Beat cycles discarded at the start (transient) before analysing."
 DRIVE_HELP = (
     "Angular driving frequency (rad per time unit of the file, like the thesis's "
     "omega = S^4 K_B / (mu L^4)); overrides the file's drive_frequency attribute."
 )
+FORCE_HELP = "Replace existing output files."
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
+#: Columns of ``flagellum analyze FILES... --table OUT.csv`` (report keys; lists are
+#: split into ``key_1, key_2, ...``; ``units_length`` / ``units_time`` from ``units``).
+TABLE_COLUMNS = (
+    "source", "status", "beat_type", "beat_type_confidence", "beat_type_reason",
+    "cycles_analysed", "skip_cycles", "beat_frequency", "beat_frequency_hz",
+    "beat_frequency_per_time", "pod_variance", "swimming_speed", "swimming_speed_per_time",
+    "roll_rate", "roll_direction", "mean_curvature", "mean_abs_torsion", "out_of_plane",
+    "projected_length_variation", "accumulation_height", "length", "units_length",
+    "units_time", "notes", "error",
+)  # fmt: skip
+N_POD_COLUMNS = 3
 
 
-def _fail(message: str, code: int = 2) -> None:
-    message = " ".join(str(message).split())  # one paragraph
-    typer.echo(f"flagellum: {message}", err=True)
-    raise typer.Exit(code)
-
-
-def _guard(fn: Callable[[], Any]) -> Any:
+def _guard(fn: Callable[[], Any], output: Path | None = None) -> Any:
+    """Run ``fn``; bad input exits 2, write errors 4, an interrupt 130, a bug 1."""
     from flagellum.analysis.io import TrajectoryError
 
     try:
         return fn()
     except typer.Exit:
         raise
+    except KeyboardInterrupt:
+        kept = f"nothing was written to {output}" if output is not None else "nothing written"
+        interrupted(kept)
     except TrajectoryError as exc:
-        _fail(f"cannot analyse this input: {exc}")
-    except (OSError, KeyError, ValueError) as exc:
+        fail(f"cannot analyse this input: {exc}", code=EXIT_BAD_INPUT)
+    except OSError as exc:
         if os.environ.get("FLAGELLUM_DEBUG"):
             raise
-        _fail(f"cannot analyse this input: {type(exc).__name__}: {exc}")
+        if output is not None and _is_write_error(exc, output):
+            write_failed(output, exc)
+        fail(f"cannot analyse this input: {type(exc).__name__}: {exc}", code=EXIT_BAD_INPUT)
+    except (KeyError, ValueError) as exc:
+        if os.environ.get("FLAGELLUM_DEBUG"):
+            raise
+        fail(f"cannot analyse this input: {type(exc).__name__}: {exc}", code=EXIT_BAD_INPUT)
     except Exception as exc:  # a bug: say so, without a traceback unless asked
         if os.environ.get("FLAGELLUM_DEBUG"):
             raise
-        _fail(
+        fail(
             f"unexpected error ({type(exc).__name__}: {exc}); rerun with FLAGELLUM_DEBUG=1 "
             "for the traceback and report it.",
-            code=1,
+            code=EXIT_BUG,
         )
     return None
+
+
+def _is_write_error(exc: OSError, output: Path) -> bool:
+    """Whether an OSError concerns the output (or its partial file), not the input."""
+    name = getattr(exc, "filename", None)
+    if name is None:
+        return True
+    name = str(name)
+    out = Path(output)
+    return name.startswith(str(out.parent / ".partial-")) or Path(name) == out or \
+        str(out) in name
 
 
 def _summary(report: dict) -> None:
@@ -69,20 +108,24 @@ def _summary(report: dict) -> None:
             return "[" + ", ".join(fmt(x) for x in v[:4]) + (", ..." if len(v) > 4 else "") + "]"
         return str(v)
 
+    units = report.get("units") or {}
+    lu, tu = units.get("length", "length"), units.get("time", "time")
     table = Table(title=f"beat analysis of {report.get('source') or 'data'}", show_header=False)
     table.add_column("quantity", style="bold")
     table.add_column("value")
     rows = [
+        ("run status", report.get("status", "completed")),
         ("beat type", f"{report['beat_type']} (confidence {fmt(report['beat_type_confidence'])})"),
         ("reason", report["beat_type_reason"]),
         ("beat frequency / drive", fmt(report["beat_frequency"])),
-        ("beat frequency (cycles/time)", fmt(report["beat_frequency_hz"])),
+        ("beat frequency (Hz)", fmt(report["beat_frequency_hz"])),
+        (f"beat frequency (cycles per {tu})", fmt(report.get("beat_frequency_per_time"))),
         ("curvature used for POD", report["curvature_source"]),
         ("POD variance", fmt(report["pod_variance"])),
         ("swimming speed (L/beat)", fmt(report["swimming_speed"])),
         ("roll rate (turns/beat)", f"{fmt(report['roll_rate'])} ({report['roll_direction']})"),
-        ("mean curvature", fmt(report["mean_curvature"])),
-        ("mean |torsion|", fmt(report["mean_abs_torsion"])),
+        (f"mean curvature (1/{lu})", fmt(report["mean_curvature"])),
+        (f"mean |torsion| (1/{lu})", fmt(report["mean_abs_torsion"])),
         ("out-of-plane extent", fmt(report["out_of_plane"])),
         ("cycles analysed", fmt(report["cycles_analysed"])),
     ]
@@ -99,27 +142,121 @@ def _summary(report: dict) -> None:
         Console(stderr=True).print(f"note: {note}")
 
 
+def table_row(report: dict | None, source: str, error: str | None = None) -> dict[str, Any]:
+    """One row of the ``--table`` CSV from an analysis report (or an error)."""
+    row: dict[str, Any] = {}
+    report = report or {}
+    units = report.get("units") or {}
+    for key in TABLE_COLUMNS:
+        if key == "pod_variance":
+            pv = list(report.get("pod_variance") or [])
+            for i in range(N_POD_COLUMNS):
+                row[f"pod_variance_{i + 1}"] = pv[i] if i < len(pv) else None
+        elif key == "units_length":
+            row[key] = units.get("length")
+        elif key == "units_time":
+            row[key] = units.get("time")
+        elif key == "notes":
+            row[key] = " | ".join(report.get("notes") or [])
+        elif key == "error":
+            row[key] = error
+        elif key == "source":
+            row[key] = source
+        else:
+            row[key] = report.get(key)
+    return row
+
+
+def _write_table(rows: list[dict[str, Any]], partial: Path) -> None:
+    import csv
+
+    with open(partial, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: ("" if v is None else v) for k, v in row.items()})
+
+
 Skip = Annotated[float, typer.Option("--skip-cycles", min=0.0, help=SKIP_HELP)]
 Drive = Annotated[float | None, typer.Option("--drive-frequency", help=DRIVE_HELP)]
+Force = Annotated[bool, typer.Option("--force", help=FORCE_HELP)]
 
 
 @app.command("analyze")
 def analyze_command(
-    path: Annotated[
-        Path, typer.Argument(help="Trajectory file (NetCDF/HDF5 with time and position).")
+    paths: Annotated[
+        list[Path],
+        typer.Argument(help="Trajectory file(s) (NetCDF/HDF5 with time and position)."),
     ],
-    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print one JSON object per file.")
+    ] = False,
+    table: Annotated[
+        Path | None,
+        typer.Option("--table", help="Write one CSV row per file (analysis of many files)."),
+    ] = None,
     skip_cycles: Skip = 0.0,
     drive_frequency: Drive = None,
+    force: Force = False,
 ) -> None:
-    """Classify the beat and measure frequency, POD, swimming, roll and wall height."""
+    """Classify the beat and measure frequency, POD, swimming, roll and wall height.
+
+    With several files, or with --table, every file is analysed and one row per file
+    goes to the CSV table (--table OUT.csv; stdout without it); a file that cannot be
+    analysed gets a row with its error, and the exit status is then 2.
+    """
     from flagellum.analysis import analyze
 
-    report = _guard(lambda: analyze(path, skip_cycles=skip_cycles, drive_frequency=drive_frequency))
-    if as_json:
-        sys.stdout.write(json.dumps(report, allow_nan=False) + "\n")
-    else:
-        _summary(report)
+    if table is not None:
+        if table.suffix.lower() != ".csv":
+            fail(f"--table {table}: the table is written as CSV; give a name ending in .csv",
+                 code=EXIT_BAD_INPUT)
+        check_output(table, force=force)
+    if len(paths) == 1 and table is None:
+        path = paths[0]
+        report = _guard(
+            lambda: analyze(path, skip_cycles=skip_cycles, drive_frequency=drive_frequency)
+        )
+        if as_json:
+            sys.stdout.write(json.dumps(report, allow_nan=False) + "\n")
+        else:
+            _summary(report)
+        return
+    rows, failed = [], []
+    for path in paths:
+        try:
+            report = _guard(
+                lambda p=path: analyze(p, skip_cycles=skip_cycles,
+                                       drive_frequency=drive_frequency)
+            )
+            rows.append(table_row(report, str(path)))
+            if as_json:
+                sys.stdout.write(json.dumps(report, allow_nan=False) + "\n")
+        except typer.Exit as exc:
+            if exc.exit_code not in (EXIT_BAD_INPUT, EXIT_BUG):
+                raise
+            failed.append(str(path))
+            rows.append(table_row(None, str(path), error="see stderr"))
+    if table is not None:
+        try:
+            with atomic_output(table) as partial:
+                _write_table(rows, partial)
+        except KeyboardInterrupt:
+            interrupted(f"nothing was written to {table}")
+        except OSError as exc:
+            write_failed(table, exc)
+        typer.echo(f"{table}: {len(rows)} rows", err=True)
+    elif not as_json:
+        import csv
+
+        writer = csv.DictWriter(sys.stdout, fieldnames=list(rows[0]))
+        writer.writeheader()
+        for row in rows:
+            writer.writerow({k: ("" if v is None else v) for k, v in row.items()})
+    if failed:
+        fail(f"{len(failed)} of {len(paths)} files could not be analysed: "
+             f"{', '.join(failed[:5])}{', ...' if len(failed) > 5 else ''}",
+             code=EXIT_BAD_INPUT)
 
 
 @app.command("plot")
@@ -130,17 +267,41 @@ def plot_command(
     ),
     skip_cycles: Skip = 0.0,
     drive_frequency: Drive = None,
-    dpi: Annotated[int, typer.Option("--dpi", min=20, help="Resolution of the PNGs.")] = 120,
+    dpi: Annotated[int, typer.Option("--dpi", min=20, help="Resolution of PNG figures.")] = 120,
+    fmt: Annotated[
+        str, typer.Option("--format", help="Figure format: png, pdf or svg.")
+    ] = "png",
+    force: Force = False,
 ) -> None:
-    """Write the paper figures (beat cycle, kymographs, POD, limit cycle, spectra, head) as PNG."""
+    """Write the paper figures (beat cycle, kymographs, POD, limit cycle, spectra, head)."""
     from flagellum.analysis import compute
-    from flagellum.viz.plots import save_figures
+    from flagellum.viz.plots import FIGURES, save_figures
+
+    fmt = fmt.lower().lstrip(".")
+    if fmt not in FIGURE_FORMATS:
+        fail(f"--format {fmt!r}: figures are written as {', '.join(FIGURE_FORMATS)}",
+             code=EXIT_BAD_INPUT)
+    check_output(output, force=force, folder=True)
+    if output.is_dir():
+        check_outputs([output / f"{name}.{fmt}" for name in FIGURES], force=force)
 
     def run() -> list[Path]:
-        a = compute(path, skip_cycles=skip_cycles, drive_frequency=drive_frequency)
-        return save_figures(a, output, dpi=dpi)
+        import shutil
 
-    for p in _guard(run):
+        a = compute(path, skip_cycles=skip_cycles, drive_frequency=drive_frequency)
+        staging = partial_path(output)
+        try:
+            written = save_figures(a, staging, dpi=dpi, fmt=fmt)
+            output.mkdir(exist_ok=True)
+            final = []
+            for p in written:
+                os.replace(p, output / p.name)
+                final.append(output / p.name)
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
+        return final
+
+    for p in _guard(run, output=output):
         typer.echo(str(p))
 
 
@@ -160,21 +321,20 @@ def animate_command(
     ] = 240,
     skip_cycles: Skip = 0.0,
     drive_frequency: Drive = None,
+    force: Force = False,
 ) -> None:
     """Animate the beat in the lab frame and in the swimmer's frame."""
     from flagellum.viz.animate import animate
 
     if output.suffix.lower() not in (".mp4", ".m4v", ".mov", ".gif"):
-        _fail(f"cannot write '{output}': the animation must be a .mp4 or .gif file.")
-    done = _guard(
-        lambda: animate(
-            path,
-            output,
-            fps=fps,
-            cycles=cycles,
-            max_frames=max_frames,
-            skip_cycles=skip_cycles,
-            drive_frequency=drive_frequency,
-        )
-    )
-    typer.echo(str(done))
+        fail(f"cannot write '{output}': the animation must be a .mp4 or .gif file.",
+             code=EXIT_BAD_INPUT)
+    check_output(output, force=force)
+
+    def run() -> Path:
+        with atomic_output(output) as partial:
+            animate(path, partial, fps=fps, cycles=cycles, max_frames=max_frames,
+                    skip_cycles=skip_cycles, drive_frequency=drive_frequency)
+        return output
+
+    typer.echo(str(_guard(run, output=output)))

@@ -9,7 +9,8 @@ from typing import Annotated
 import typer
 
 from flagellum.cli import app
-from flagellum.cli._errors import fail
+from flagellum.cli._errors import EXIT_BAD_INPUT, EXIT_CANNOT_WRITE, EXIT_EARLY_STOP, fail
+from flagellum.cli._output import check_output, interrupted, write_failed
 
 
 def _progress_bar(period: float | None):
@@ -61,6 +62,9 @@ def simulate(
     resume: Annotated[
         bool, typer.Option("--resume", help="Continue an interrupted run in OUTPUT.")
     ] = False,
+    force: Annotated[
+        bool, typer.Option("--force", help="Replace an existing OUTPUT with a new run.")
+    ] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress bar.")] = False,
 ) -> None:
     """Simulate an internally driven Kirchhoff rod and write its trajectory (NetCDF-4)."""
@@ -74,16 +78,18 @@ def simulate(
         output = Path(config.stem + ".nc") if config is not None else Path("run.nc")
     if output.suffix.lower() not in (".nc", ".nc4", ".h5", ".hdf5"):
         fail(f"output {output} must end in .nc (NetCDF-4); got suffix {output.suffix!r}", code=2)
-    if not output.parent.exists():
-        fail(f"cannot write {output}: the folder {output.parent} does not exist", code=2)
+    if resume and force:
+        fail("--resume and --force contradict each other: --resume continues OUTPUT, "
+             "--force replaces it", code=EXIT_BAD_INPUT)
     if resume and not output.exists():
-        fail(f"cannot resume: {output} does not exist", code=2)
-    if not resume and output.exists() and _resumable(output):
-        fail(
-            f"{output} holds an unfinished run; continue it with --resume, or delete it first "
-            "to start again",
-            code=2,
-        )
+        fail(f"cannot resume: {output} does not exist", code=EXIT_BAD_INPUT)
+    if resume:
+        check_output(output.parent, force=True, folder=True)
+    elif output.exists() and not force and _resumable(output):
+        fail(f"cannot write {output}: it holds an unfinished run; continue it with --resume, "
+             "or pass --force to replace it with a new run", code=EXIT_CANNOT_WRITE)
+    else:
+        check_output(output, force=force, hint="(or --resume to continue it)")
 
     from flagellum.simulation import ResumeError, run
 
@@ -91,15 +97,18 @@ def simulate(
     try:
         if bar is not None:
             with bar:
-                result = run(cfg, output, resume=resume, progress=update)
+                result = run(cfg, output, resume=resume, force=force, progress=update)
         else:
-            result = run(cfg, output, resume=resume)
+            result = run(cfg, output, resume=resume, force=force)
     except (ResumeError, ConfigError) as exc:  # ConfigError: an unusable [initial] start_from
-        fail(str(exc), code=2)
+        fail(str(exc), code=EXIT_BAD_INPUT)
     except KeyboardInterrupt as exc:
-        fail(f"{exc}; every saved step is in {output}; continue with --resume", code=130)
-    if result.status.startswith("failed"):
-        fail(f"{result.status}. The {result.frames} frames saved so far are in {output}.", code=1)
+        interrupted(f"every saved step is in {output}; continue with --resume", how=str(exc))
+    except OSError as exc:  # the disk filled up, the folder went away...
+        write_failed(output, exc)
+    if not result.completed:  # stopped at the wall, or failed to converge: status says why
+        fail(f"the run ended early: {result.status}. The {result.frames} frames computed are "
+             f"in {output} (its status attribute says why).", code=EXIT_EARLY_STOP)
     typer.echo(f"{result.status}: {result.steps} steps, {result.frames} frames written to "
                f"{output.resolve()}", err=True)
 

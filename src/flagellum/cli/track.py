@@ -12,7 +12,8 @@ import numpy as np
 import typer
 
 from flagellum.cli import app
-from flagellum.cli._errors import fail
+from flagellum.cli._errors import EXIT_BAD_INPUT, fail
+from flagellum.cli._output import atomic_output, check_output, interrupted, write_failed
 
 
 def _channel(value: str | None):
@@ -85,6 +86,9 @@ def track(
     as_json: Annotated[
         bool, typer.Option("--json", help="Print the summary as JSON on stdout.")
     ] = False,
+    force: Annotated[
+        bool, typer.Option("--force", help="Replace an existing OUTPUT (and --overlay).")
+    ] = False,
 ) -> None:
     """Extract the flagellum's centreline in every frame of a microscope video.
 
@@ -100,6 +104,12 @@ def track(
     out = output if output is not None else video.with_suffix(".nc")
     if video.is_dir() and output is None:
         out = video.parent / f"{video.name}.nc"
+    if out.suffix.lower() not in (".nc", ".nc4", ".h5", ".hdf5"):
+        fail(f"output {out} must end in .nc (NetCDF-4); got suffix {out.suffix!r}")
+    check_output(out, force=force)
+    if overlay is not None:
+        check_output(overlay, force=force)
+    kept = f"nothing was written to {out}"
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
@@ -111,16 +121,33 @@ def track(
                     result = track_video(vid, settings, progress=update)
             else:
                 result = track_video(vid, settings)
-            write_track(result, out)
             if overlay is not None:
                 from flagellum.imaging.overlay import write_overlay
 
-                write_overlay(vid, result, overlay)
+                with atomic_output(overlay) as partial:
+                    write_overlay(vid, result, partial)
+                kept = f"the overlay is in {overlay}; nothing was written to {out}"
+            if result.n_valid == 0:
+                _show_warnings(caught)
+                flags = ", ".join(f"{k} {v}" for k, v in result.flag_counts().items() if v)
+                fail(f"no valid frame: the flagellum was not found in any of the "
+                     f"{result.valid.size} frames (flags: {flags or 'none'}); nothing was "
+                     f"written to {out}"
+                     + (f"; the overlay {overlay} shows what was seen" if overlay else ""),
+                     code=EXIT_BAD_INPUT)
+            with atomic_output(out) as partial:
+                write_track(result, partial)
         except ImagingError as exc:
             _show_warnings(caught)
+            if isinstance(exc.__cause__, OSError) or "Could not write" in str(exc):
+                write_failed(out, str(exc).removeprefix("Could not write ").rstrip("."))
             fail(str(exc))
         except MemoryError:
             fail(f"{video}: not enough memory to load the video; crop or split it first.")
+        except KeyboardInterrupt:
+            interrupted(kept)
+        except OSError as exc:
+            write_failed(out, exc)
     _show_warnings(caught)
     rs = settings.roll
     roll = detect_roll(
@@ -234,6 +261,7 @@ def render(
     ] = 1.0,
     dtype: Annotated[str, typer.Option("--dtype", help="uint8, uint16 or float32.")] = "uint16",
     seed: Annotated[int, typer.Option("--seed", help="Noise seed.")] = 0,
+    force: Annotated[bool, typer.Option("--force", help="Replace an existing OUTPUT.")] = False,
 ) -> None:
     """Render a trajectory as the dark-field video a microscope would record of it."""
     from flagellum.imaging import ImagingError, Microscope, render_video
@@ -250,6 +278,7 @@ def render(
         rows, cols = (int(v) for v in shape.lower().split("x"))
     except ValueError:
         fail(f"--shape must look like 256x256, not {shape!r}.")
+    check_output(output, force=force)
     try:
         traj = read_trajectory(trajectory)
     except TrajectoryError as exc:
@@ -260,8 +289,7 @@ def render(
         if units_um:
             length_scale = 1.0
         else:
-            span = np.linalg.norm(np.diff(traj.position[0], axis=0), axis=1).sum()
-            length_scale = 50.0 / span if span > 0 else 1.0
+            length_scale = 50.0 / _filament_length(traj)
             typer.echo(f"note: length scale {length_scale:.4g} µm per unit (filament made "
                        f"50 µm long); pass --length-scale to choose.", err=True)  # fmt: skip
     if time_scale is None:
@@ -289,10 +317,32 @@ def render(
     )  # fmt: skip
     try:
         rendered = render_video(pos, t_s, mic, quaternion=quat, view=_VIEWS[view])
-        write_video(rendered.video, output)
+        with atomic_output(output) as partial:
+            write_video(rendered.video, partial)
     except ImagingError as exc:
+        if "Could not write" in str(exc):
+            write_failed(output, str(exc).removeprefix("Could not write ").rstrip("."))
         fail(str(exc))
+    except KeyboardInterrupt:
+        interrupted(f"nothing was written to {output}")
+    except OSError as exc:
+        write_failed(output, exc)
     typer.echo(
         f"{output}: {rendered.video.n_frames} frames of {rows}x{cols} pixels, "
         f"{pixel_size:g} µm/pixel, {rendered.video.fps or 0:.4g} frames/s"
     )
+
+
+def _filament_length(traj) -> float:
+    """The filament's length L in the file's units: its ``length`` attribute (N ΔL),
+    else the centre-to-centre span of the first frame plus one mean spacing."""
+    length = traj.attrs.get("length")
+    try:
+        length = float(np.ravel(length)[0]) if length is not None else None
+    except (TypeError, ValueError):
+        length = None
+    if length and np.isfinite(length) and length > 0:
+        return length
+    steps = np.linalg.norm(np.diff(traj.position[0], axis=0), axis=1)
+    span = float(steps.sum() + steps.mean()) if steps.size else 0.0
+    return span if span > 0 else 1.0

@@ -300,8 +300,8 @@ FIGURES = {
 }
 
 
-def save_figures(a: Analysis, outdir: str | Path, dpi: int = 120) -> list[Path]:
-    """Write every figure of :data:`FIGURES` as ``outdir/<name>.png``.
+def save_figures(a: Analysis, outdir: str | Path, dpi: int = 120, fmt: str = "png") -> list[Path]:
+    """Write every figure of :data:`FIGURES` as ``outdir/<name>.<fmt>``.
 
     Parameters
     ----------
@@ -309,12 +309,17 @@ def save_figures(a: Analysis, outdir: str | Path, dpi: int = 120) -> list[Path]:
     outdir : str or Path
         Created if needed.
     dpi : int
+        Resolution of PNGs (and of the rasterised kymographs in PDF/SVG).
+    fmt : str
+        ``"png"``, ``"pdf"`` or ``"svg"``.
 
     Returns
     -------
     list of Path
         Files written.
     """
+    if fmt not in ("png", "pdf", "svg"):
+        raise ValueError(f"figure format {fmt!r}: use png, pdf or svg")
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -322,7 +327,7 @@ def save_figures(a: Analysis, outdir: str | Path, dpi: int = 120) -> list[Path]:
         fig = fn(a)
         if fig is None:
             continue
-        path = out / f"{name}.png"
-        fig.savefig(path, dpi=dpi)
+        path = out / f"{name}.{fmt}"
+        fig.savefig(path, dpi=dpi, format=fmt)
         written.append(path)
     return written
