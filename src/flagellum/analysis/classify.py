@@ -30,9 +30,22 @@ are set where they are are documented in ``docs/analysis.md``; in short:
    rocking (reversal fraction above ``reversal_max``, amplitude
    ``>= rocking_min_deg``) -> quasi-planar (thesis ch. 7).
 
-For 2D (microscope) data the roll cannot be measured; a projected length that
-varies by more than ``length_modulation_min`` (an inextensible filament leaving
-the focal plane) is taken as rolling.
+For 2D (microscope) data the roll cannot be measured; what a 2D view shows of a
+beat leaving the focal plane is used instead, as the thesis does with bull-sperm
+videos (ch. 6, fig. 6.2):
+
+8. *Out of the focal plane*: the projected length of an inextensible filament
+   varies (std/mean ``>= length_modulation_min``) or the flat head flashes as it
+   turns edge-on and face-on (head intensity ``(p95 - p5)/median >=
+   head_flash_min``). A beat that stays in the focal plane is planar when it is
+   simple (criterion 6), complex otherwise.
+9. *Rolling seen in 2D*: out of the focal plane and the projection's apparent
+   amplitude (beat-averaged RMS curvature) collapses and recovers
+   (``(p95 - p5)/median >= amplitude_collapse_min``), as a planar beat does each
+   time its plane turns edge-on -> rolling-planar. A helix keeps its apparent
+   amplitude from every side, and a helical or complex beat seen in projection is
+   not periodic in it, so out of the focal plane without that collapse is
+   ``undetermined`` (helical and complex beats cannot be told apart in one 2D view).
 """
 
 from __future__ import annotations
@@ -66,6 +79,8 @@ class Criteria:
     reversal_max: float = 0.2
     rocking_min_deg: float = 5.0
     length_modulation_min: float = 0.05
+    head_flash_min: float = 0.25
+    amplitude_collapse_min: float = 0.2
 
 
 @dataclass
@@ -117,7 +132,8 @@ def classify(features: dict, criteria: Criteria | None = None) -> Classification
         repeatability over 2..max_period_cycles beats minus the one-beat one), ``pod2``,
         ``subharmonic_fraction``, ``flatness`` (median sigma3/sigma2),
         ``roll_activity``, ``roll_rate`` (turns per beat), ``roll_reversal``,
-        ``rocking_deg``, ``length_modulation`` (2D), ``torsion_free_fraction``
+        ``rocking_deg``, ``length_modulation``, ``head_modulation`` and
+        ``amplitude_modulation`` (2D, see criteria 8 and 9), ``torsion_free_fraction``
         (fraction of the interior with ``|tau| < 0.25 mean(kappa)``),
         ``local_roll_rate`` and ``local_roll_reversal`` (roll of the head end).
     criteria : Criteria, optional
@@ -167,7 +183,11 @@ def classify(features: dict, criteria: Criteria | None = None) -> Classification
         )
     dim = f.get("dimension", 3)
     length_mod = f.get("length_modulation")
-    rolling_2d = dim == 2 and check("length_modulation", length_mod, c.length_modulation_min, True)
+    rolling_2d = False
+    if dim == 2:
+        view = _view_2d(f, c, check)
+        if view is not None:
+            return Classification(view[0], view[1], view[2], crit)
     best = f.get("best_repeatability")
     periodic = check("best_repeatability", best, c.periodic_min, True)
     if not periodic and not rolling_2d:
@@ -211,23 +231,17 @@ def classify(features: dict, criteria: Criteria | None = None) -> Classification
         f"{_fmt(f.get('multi_cycle_gain'))}"
     )
 
-    if dim == 2:
-        if rolling_2d:
-            conf = _conf(length_mod, c.length_modulation_min, c.length_modulation_min)
-            return Classification(
-                "rolling-planar",
-                conf,
-                f"2D projection whose length varies by {_fmt(length_mod)} (>= "
-                f"{c.length_modulation_min:g}): the beat plane turns out of the focal plane "
-                "(a helical beat would look the same in projection)",
-                crit,
-            )
+    if dim == 2:  # in the focal plane (_view_2d decided the others)
         conf_len = _conf(length_mod or 0.0, c.length_modulation_min, c.length_modulation_min)
+        head = f.get("head_modulation")
+        conf_head = 1.0 if head is None else _conf(head, c.head_flash_min, c.head_flash_min)
         label = "planar" if simple else "complex"
+        head_txt = "" if head is None else f" and a steady head (intensity varies {_fmt(head)})"
         return Classification(
             label,
-            min(conf_len, simple_conf()),
-            f"2D projection of constant length; {simple_txt}",
+            min(conf_len, conf_head, simple_conf()),
+            f"2D projection of constant length ({_fmt(length_mod)}){head_txt}: the beat stays "
+            f"in the focal plane; {simple_txt}",
             crit,
         )
 
@@ -338,3 +352,41 @@ def classify(features: dict, criteria: Criteria | None = None) -> Classification
         f"turns per beat); {simple_txt}",
         crit,
     )
+
+
+def _view_2d(f: dict, c: Criteria, check) -> tuple[str, float | None, str] | None:
+    """Criteria 8 and 9 for a 2D view: ``(label, confidence, reason)`` when the beat
+    leaves the focal plane, None when it stays in it (then the simplicity decides)."""
+    length_mod = f.get("length_modulation")
+    head = f.get("head_modulation")
+    amp = f.get("amplitude_modulation")
+    by_length = check("length_modulation", length_mod, c.length_modulation_min, True)
+    by_head = check("head_modulation", head, c.head_flash_min, True)
+    if not (by_length or by_head):
+        return None
+    signs = []
+    if by_head:
+        signs.append(f"the head flashes (intensity varies {_fmt(head)} >= {c.head_flash_min:g})")
+    if by_length:
+        signs.append(f"the projected length varies ({_fmt(length_mod)} >= "
+                     f"{c.length_modulation_min:g})")
+    out = " and ".join(signs)
+    collapses = check("amplitude_modulation", amp, c.amplitude_collapse_min, True)
+    if collapses:
+        conf = min(
+            _conf(amp, c.amplitude_collapse_min, c.amplitude_collapse_min),
+            max(_conf(head, c.head_flash_min, c.head_flash_min) if by_head else 0.5,
+                _conf(length_mod, c.length_modulation_min, c.length_modulation_min)
+                if by_length else 0.5),
+        )
+        return ("rolling-planar", conf,
+                f"2D view of a beat leaving the focal plane: {out}, and its apparent amplitude "
+                f"collapses and recovers (varies {_fmt(amp)} >= {c.amplitude_collapse_min:g}) "
+                "as a planar beat's does each time its plane turns edge-on: a rolling beat "
+                "(thesis ch. 6)")
+    return ("undetermined", None,
+            f"three-dimensional beat seen in 2D: {out}, but its apparent amplitude does not "
+            f"collapse (varies {_fmt(amp)} < {c.amplitude_collapse_min:g}) as a rolling planar "
+            "beat's does; a helical and a complex beat look alike from one side, so the type "
+            "cannot be decided from this 2D view (a 3D recording or a view along the "
+            "swimming axis could)")

@@ -262,6 +262,78 @@ def _run_status(attrs: dict) -> str:
     return status or "completed"
 
 
+def _projection_signs(traj: Trajectory, t: np.ndarray, signed: np.ndarray,
+                      beat_period: float | None, dt: float) -> dict:
+    """What a 2D view shows of a beat leaving the focal plane (thesis ch. 6, fig. 6.2).
+
+    Parameters
+    ----------
+    traj : Trajectory
+        The 2D data; for a ``flagellum track`` file its ``arclength`` (the projected
+        length of the whole extracted centreline) and ``head_intensity`` variables are
+        read from the file, as the positions are truncated to a common length.
+    t : ndarray, shape (T,)
+        Times of the analysed frames.
+    signed : ndarray, shape (T, M)
+        Signed 2D curvature of the analysed frames (inverse length).
+    beat_period : float or None
+        Beat period (time units), over which the apparent amplitude is averaged.
+    dt : float
+        Frame interval.
+
+    Returns
+    -------
+    dict
+        ``length_modulation``: std / mean of the projected length (None when the file
+        has no ``arclength``); ``head_modulation``: ``(p95 - p5) / median`` of the head
+        intensity (None without it; :func:`flagellum.imaging.measure.modulation`);
+        ``amplitude_modulation``: ``(p95 - p5) / median`` of the
+        beat-averaged RMS curvature of the projection, which collapses when a planar
+        beat turns edge-on (rolling) and stays for a helix seen from any side.
+    """
+    from flagellum.imaging.measure import modulation
+
+    out: dict = {"length_modulation": None, "head_modulation": None,
+                 "amplitude_modulation": None}
+    if beat_period:
+        amp = np.sqrt(np.mean((signed - signed.mean(axis=0)) ** 2, axis=1))
+        width = max(1, int(round(beat_period / dt)))
+        if t.size >= 2 * width:
+            out["amplitude_modulation"] = _nan_none(
+                modulation(swim.moving_average(amp, width)[width // 2: t.size - width // 2]))
+    if not (_is_track(traj.attrs) and traj.source):
+        return out
+    try:
+        import h5py
+
+        with h5py.File(traj.source, "r") as f:
+            time = np.asarray(f["time"][...], dtype=float)
+            ok = np.ones(time.shape, bool)
+            if "valid" in f:
+                ok &= np.asarray(f["valid"][...]).astype(bool)
+            keep = ok & (time >= t[0] - 0.5 * dt) & (time <= t[-1] + 0.5 * dt)
+            if "arclength" in f:  # std / mean, as the length of untruncated 2D data
+                length = np.asarray(f["arclength"][...], float)[keep]
+                length = length[np.isfinite(length)]
+                if length.size >= 4 and length.mean() > 0:
+                    out["length_modulation"] = float(np.std(length) / np.mean(length))
+            if "head_intensity" in f:  # as flagellum track's roll detection
+                head = np.asarray(f["head_intensity"][...], float)[keep]
+                out["head_modulation"] = _nan_none(modulation(head))
+    except (OSError, KeyError):
+        pass
+    return out
+
+
+def _nan_none(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
+
+
+def _is_track(attrs: dict) -> bool:
+    """Whether a file was written by ``flagellum track`` (centrelines from a video)."""
+    return str(attrs.get("producer", "")) == "flagellum track"
+
+
 # ----------------------------------------------------------------------------- compute
 
 
@@ -399,6 +471,7 @@ def compute(
 
     # -- reference frequency and transient
     cols = slice(None)
+    tracked = _is_track(traj.attrs)
     if cl_all.smoothed and source != "material Omega3":
         # curvature of a smoothed noisy curve is unreliable near its ends
         cols = geo.interior_mask(s_signed, END_MARGIN)
@@ -406,6 +479,16 @@ def compute(
             f"noisy data (estimated noise {cl_all.noise:.3g}): the outer "
             f"{END_MARGIN:.0%} of the length at each end is left out of the "
             "decomposed curvature fields"
+        )
+    elif tracked:
+        # a tracked centreline is smooth (the tracker fitted it) but its ends are not:
+        # the head blob hides the first microns and the tail tip is found from where the
+        # line fades; on rendered videos their curvature errors reach the signal's size
+        cols = geo.interior_mask(s_signed, END_MARGIN)
+        notes.append(
+            f"tracked centrelines: the outer {END_MARGIN:.0%} of the length at each end "
+            "(head and tail tip, where the tracker's curvature is least reliable) is left "
+            "out of the decomposed curvature fields"
         )
     squared = dim == 2
     f_beat_all = _beat_frequency(time, pod(signed_all[:, cols], n_modes=2), squared)
@@ -618,6 +701,9 @@ def compute(
 
     # -- length modulation (2D: out of focal plane)
     length_mod = float(np.std(cl.length) / np.mean(cl.length))
+    view = _projection_signs(traj, t, signed, beat_period, dt) if dim == 2 else {}
+    if view.get("length_modulation") is not None:
+        length_mod = view["length_modulation"]
 
     # -- classification
     features = {
@@ -637,6 +723,8 @@ def compute(
         "roll_reversal": roll_stats["reversal"],
         "rocking_deg": roll_stats["rocking_deg"],
         "length_modulation": length_mod if dim == 2 else None,
+        "head_modulation": view.get("head_modulation"),
+        "amplitude_modulation": view.get("amplitude_modulation"),
         "torsion_free_fraction": torsion_free,
         "local_roll_rate": local_stats.get("rate"),
         "local_roll_reversal": local_stats.get("reversal"),
@@ -725,6 +813,8 @@ def compute(
         ),
         "beat_plane_normal": normal_mean,
         "projected_length_variation": length_mod if dim == 2 else None,
+        "head_intensity_variation": view.get("head_modulation"),
+        "projected_amplitude_variation": view.get("amplitude_modulation"),
         "noise_estimate": cl.noise,
         "smoothed": cl.smoothed,
         "wall": bool(wall),
