@@ -512,6 +512,24 @@ def _norm_output(d: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
+_PHYSICAL_SCALES = ("length_um", "viscosity_mpas", "bending_stiffness_pn_um2")
+
+
+def _norm_physical(d: Mapping[str, Any]) -> dict[str, Any]:
+    s = "physical"
+    out: dict[str, Any] = {}
+    for name in (*_PHYSICAL_SCALES, "frequency_hz", "moment_amplitude_pn_um"):
+        if d.get(name) is not None:
+            out[name] = _pos_float(s, name, d[name])
+    missing = [name for name in _PHYSICAL_SCALES if name not in out]
+    if out and missing:
+        key = _key(s, missing[0])
+        raise ConfigError(f"[physical] needs {', '.join(_PHYSICAL_SCALES)} together (the "
+                          f"length, viscosity and stiffness that fix the units); missing: "
+                          f"{', '.join(missing)}.", key)
+    return out
+
+
 def _translate(exc: ValidationError, where: str) -> ConfigError:
     """Turn a pydantic ``ValidationError`` into a :class:`ConfigError`.
 
@@ -787,6 +805,39 @@ class OutputConfig(_Section):
     per_beat: int | None = None
 
 
+class PhysicalConfig(_Section):
+    """``[physical]``: the sperm in physical units (optional; :mod:`flagellum.units`).
+
+    With the three scales (µm, mPa·s = cP, pN·µm²) a run's frames convert to µm and
+    seconds (file attributes ``length_scale_um`` and ``time_scale_s``, used by
+    ``analyze``, ``plot`` and ``render``). ``frequency_hz`` then sets [driving] S of the
+    driven component(s), ``S = L (μ 2π f / K_B)^(1/4)``, and ``moment_amplitude_pn_um``
+    sets A, ``A = M0 L / K_B``; giving [driving] S or A as well is an error unless they
+    agree.
+
+    Attributes
+    ----------
+    length_um : float or None
+        Flagellum length L (µm).
+    viscosity_mpas : float or None
+        Fluid viscosity μ (mPa·s; water at 20 °C: 1.0).
+    bending_stiffness_pn_um2 : float or None
+        Bending stiffness K_B (pN·µm² = 1e-24 N·m²).
+    frequency_hz : float or None
+        Frequency of the active moment wave (Hz).
+    moment_amplitude_pn_um : float or None
+        Amplitude M0 of the active moment (pN·µm).
+    """
+
+    _section: ClassVar[str] = "physical"
+
+    length_um: float | None = None
+    viscosity_mpas: float | None = None
+    bending_stiffness_pn_um2: float | None = None
+    frequency_hz: float | None = None
+    moment_amplitude_pn_um: float | None = None
+
+
 _NORMALIZERS: dict[str, Callable[[Mapping[str, Any]], dict[str, Any]]] = {
     "filament": _norm_filament,
     "fluid": _norm_fluid,
@@ -795,6 +846,7 @@ _NORMALIZERS: dict[str, Callable[[Mapping[str, Any]], dict[str, Any]]] = {
     "initial": _norm_initial,
     "solver": _norm_solver,
     "output": _norm_output,
+    "physical": _norm_physical,
 }
 
 _SECTION_MODELS: dict[str, type[_Section]] = {
@@ -805,6 +857,7 @@ _SECTION_MODELS: dict[str, type[_Section]] = {
     "initial": InitialConfig,
     "solver": SolverConfig,
     "output": OutputConfig,
+    "physical": PhysicalConfig,
 }
 _SECTIONS: tuple[str, ...] = tuple(_SECTION_MODELS)
 
@@ -845,6 +898,7 @@ class SimulationConfig(BaseModel):
     initial: InitialConfig = InitialConfig()
     solver: SolverConfig = SolverConfig()
     output: OutputConfig = OutputConfig()
+    physical: PhysicalConfig = PhysicalConfig()
 
     def __init__(self, **data: Any) -> None:
         try:
@@ -884,6 +938,11 @@ class SimulationConfig(BaseModel):
         tim: TimeConfig = sec["time"]  # type: ignore[assignment]
         sol: SolverConfig = sec["solver"]  # type: ignore[assignment]
         out: OutputConfig = sec["output"]  # type: ignore[assignment]
+
+        phy: PhysicalConfig = sec["physical"]  # type: ignore[assignment]
+        if phy.frequency_hz is not None or phy.moment_amplitude_pn_um is not None:
+            drv = _physical_driving(phy, drv, data.get("driving"))
+            sec["driving"] = drv
 
         if flu.wall_height is not None and flu.wall_height < 2.0 * fil.radius:
             key = "[fluid] wall_height"
@@ -945,7 +1004,10 @@ class SimulationConfig(BaseModel):
             and absent (``None``) keys omitted. ``config_from_dict`` of the
             result gives an equal configuration.
         """
-        return {name: getattr(self, name).to_dict() for name in _SECTIONS}
+        out = {name: getattr(self, name).to_dict() for name in _SECTIONS}
+        if not out["physical"]:  # optional: absent unless given
+            del out["physical"]
+        return out
 
     def to_toml(self) -> str:
         """TOML text of this configuration with every value written explicitly.
@@ -969,6 +1031,23 @@ class SimulationConfig(BaseModel):
     def wall(self) -> bool:
         """Whether a plane wall at ``z = 0`` is present (``[fluid] wall_height`` given)."""
         return self.fluid.wall
+
+    @property
+    def physical_scales(self):
+        """:class:`flagellum.units.PhysicalScales` of ``[physical]``, or None without it."""
+        p = self.physical
+        if p.length_um is None:
+            return None
+        from flagellum import units
+
+        driven = [j for j in range(3) if self.driving.S[j] > 0]
+        S = max(self.driving.S) if driven else None
+        A = float(self.driving.A[driven[0]]) if driven and self.driving.A[driven[0]] > 0 \
+            else None
+        return units.scales(p.length_um, p.viscosity_mpas, p.bending_stiffness_pn_um2, S=S,
+                            A=A, config_length=self.length,
+                            config_viscosity=self.fluid.viscosity,
+                            config_stiffness=self.filament.bending_stiffness)
 
     @property
     def angular_frequencies(self) -> np.ndarray:
@@ -1061,6 +1140,38 @@ class SimulationConfig(BaseModel):
             return t.steps * self.time_step
         assert t.beat_cycles is not None and self.beat_period is not None
         return t.beat_cycles * self.beat_period
+
+
+def _physical_driving(phy: PhysicalConfig, drv: DrivingConfig, raw: Any) -> DrivingConfig:
+    """[driving] with S (from ``frequency_hz``) and A (from ``moment_amplitude_pn_um``) set
+    on the driven components (those with S > 0; d3 when none is), checked against an
+    explicit [driving] S or A."""
+    from flagellum import units
+
+    driven = [j for j in range(3) if drv.S[j] > 0] or [2]
+    raw = raw if isinstance(raw, Mapping) else {}
+    scale = (phy.length_um, phy.viscosity_mpas, phy.bending_stiffness_pn_um2)
+    update = {}
+    for name, value, key in (
+        ("S", None if phy.frequency_hz is None else
+         units.swimming_number(*scale, phy.frequency_hz), "frequency_hz"),
+        ("A", None if phy.moment_amplitude_pn_um is None else
+         units.amplitude_number(phy.moment_amplitude_pn_um, phy.length_um,
+                                phy.bending_stiffness_pn_um2), "moment_amplitude_pn_um"),
+    ):
+        if value is None:
+            continue
+        current = list(getattr(drv, name))
+        if name in raw and any(not math.isclose(current[j], value, rel_tol=1e-9)
+                               for j in driven):
+            pk = _key("physical", key)
+            raise ConfigError(f"{pk} gives {name} = {value:.10g}, but [driving] {name} = "
+                              f"{_fmt(getattr(drv, name))}; give one of them (or make them "
+                              "agree).", pk)
+        for j in driven:
+            current[j] = value
+        update[name] = tuple(current)
+    return drv.model_copy(update=update)
 
 
 def _unknown_section(name: Any, value: Any) -> ConfigError:

@@ -261,7 +261,13 @@ def file_attributes(cfg: SimulationConfig) -> dict:
     """Root attributes of a run file (``docs/trajectory-format.md``)."""
     from flagellum import SIMULATION_TITLE, __version__
 
+    physical = {}
+    scales = cfg.physical_scales
+    if scales is not None:  # [physical]: how the file's units convert to µm and seconds
+        physical = {"length_scale_um": float(scales.length_scale_um),
+                    "time_scale_s": float(scales.time_scale_s)}
     return {
+        **physical,
         "title": SIMULATION_TITLE,
         "flagellum_version": __version__,
         "config_toml": cfg.to_toml(),

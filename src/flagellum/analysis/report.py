@@ -329,6 +329,69 @@ def _nan_none(x: float) -> float | None:
     return float(x) if np.isfinite(x) else None
 
 
+def _scale(attrs: dict, key: str) -> float | None:
+    try:
+        value = float(np.ravel(attrs[key])[0])
+    except (KeyError, TypeError, ValueError, IndexError):
+        return None
+    return value if math.isfinite(value) and value > 0 else None
+
+
+def _report_units(attrs: dict, f_beat: float | None, length: float,
+                  dim: int) -> tuple[dict, dict, float | None]:
+    """The units of the report's dimensional fields, the physical conversion, and the
+    beat frequency in Hz (None when the file's time unit is not seconds or unknown).
+
+    Tracks (``length_units = "um"``, ``time_units = "s"``) are in µm and seconds.
+    Simulation files are in the configuration's units (the filament length L and the
+    time unit in which the drive period is ``2π/ω``); with ``[physical]`` they carry
+    ``length_scale_um`` and ``time_scale_s``, which give the ``physical`` block. Other
+    files are in their own, unstated units.
+    """
+    lu = str(attrs.get("length_units", "")).lower()
+    tu = str(attrs.get("time_units", "")).lower()
+    physical: dict = {}
+    simulation = attrs.get("title") == SIMULATION_TITLE
+    if lu in ("um", "µm", "micron", "micrometre", "micrometer"):
+        length_unit = "µm"
+    elif simulation or attrs.get("drive_frequency") is not None:
+        length_unit = "L" if math.isclose(length, 1.0, rel_tol=1e-9) else \
+            f"length unit of the file (L = {length:.6g})"
+    else:
+        length_unit = "length unit of the file"
+    seconds = tu in ("s", "second", "seconds")
+    if seconds:
+        time_unit = "s"
+    elif simulation:
+        time_unit = "time unit of the configuration (mu L^4 / K_B with its mu, L, K_B)"
+    else:
+        time_unit = "time unit of the file"
+    f_hz = f_beat if (seconds or not simulation) else None
+    ls, ts = _scale(attrs, "length_scale_um"), _scale(attrs, "time_scale_s")
+    if simulation and ls and ts:
+        physical = {"length_scale_um": ls, "time_scale_s": ts,
+                    "beat_frequency_hz": (f_beat / ts) if f_beat else None}
+        f_hz = physical["beat_frequency_hz"]
+    hz = "Hz" if (seconds or physical) else (
+        "null: the file's time is dimensionless (give [physical] for Hz)" if simulation
+        else "cycles per time unit of the file (its unit is not stated)")
+    units = {
+        "length": length_unit,
+        "time": time_unit,
+        "beat_frequency": "driving frequency",
+        "beat_frequency_hz": hz,
+        "beat_frequency_per_time": f"cycles per {time_unit}",
+        "swimming_speed": "L per beat",
+        "swimming_speed_per_time": f"{length_unit} per {time_unit}",
+        "roll_rate": "turns per beat",
+        "mean_curvature": f"1/{length_unit}",
+        "mean_abs_torsion": f"1/{length_unit}",
+        "accumulation_height": "L",
+        "dimension": f"{dim}D",
+    }
+    return units, physical, f_hz
+
+
 def _is_track(attrs: dict) -> bool:
     """Whether a file was written by ``flagellum track`` (centrelines from a video)."""
     return str(attrs.get("producer", "")) == "flagellum track"
@@ -743,6 +806,22 @@ def compute(
         nn = np.linalg.norm(normal_mean)
         normal_mean = normal_mean / nn if nn > 0 else None
 
+    if exact and not skip_cycles and cycles and cycles >= 2:
+        notes.append(
+            "no transient discarded: the first beats after the straight start are a "
+            "transient (the thesis discards 50-100); pass --skip-cycles (e.g. "
+            f"--skip-cycles {max(1, int(cycles // 3))}) to analyse the settled beat"
+        )
+    units, physical, f_hz = _report_units(traj.attrs, f_beat, length, dim)
+    if physical:
+        physical.update({
+            "length_um": length * physical["length_scale_um"],
+            "swimming_speed_um_per_s": speed * physical["length_scale_um"]
+            / physical["time_scale_s"],
+            "mean_curvature_per_um": mean_kappa / physical["length_scale_um"],
+            "time_start_s": float(t[0]) * physical["time_scale_s"],
+            "time_end_s": float(t[-1]) * physical["time_scale_s"],
+        })
     reason = result.reason
     if run_status != "completed":
         reason = f"{reason}; but the run ended early ({run_status.split(':')[0]}), see notes"
@@ -765,7 +844,8 @@ def compute(
         "beat_type_reason": reason,
         "classification": result.to_dict(),
         "beat_frequency": (f_beat / f_drive) if (f_beat and f_drive) else None,
-        "beat_frequency_hz": f_beat,
+        "beat_frequency_hz": f_hz,
+        "beat_frequency_per_time": f_beat,
         "beat_period": (1.0 / f_beat) if f_beat else None,
         "curvature_source": source,
         "pod_variance": p_signed.variance_fraction[:N_POD_REPORTED],
@@ -819,6 +899,8 @@ def compute(
         "smoothed": cl.smoothed,
         "wall": bool(wall),
         **wall_info,
+        "units": units,
+        "physical": physical or None,
         "notes": notes,
     }
     report = _finite(report)

@@ -15,7 +15,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from flagellum.analysis.report import Analysis, compute
-from flagellum.viz.plots import swimmer_frame
+from flagellum.viz.plots import _cycles, _lab, _length, swimmer_frame
 
 __all__ = ["animate"]
 
@@ -75,7 +75,8 @@ def animate(
     a = source if isinstance(source, Analysis) else compute(source, **compute_kwargs)
     path = Path(path)
     writer = _writer(path, fps)
-    length = float(a.report.get("length") or a.centreline.s[-1])
+    length = _length(a)  # axes in L, or in µm for data in µm
+    times, tlabel = _cycles(a)  # from the start of the file, as the figures
     lab = a.centreline.r / length
     body = swimmer_frame(a) / length
     t = a.time
@@ -102,11 +103,11 @@ def animate(
         if dim == 3:
             ax.set_zlim(c[2] - h, c[2] + h)
             ax.set_box_aspect((1, 1, 1))
-            ax.set_zlabel("z / L")
+            ax.set_zlabel(_lab(a, "z"))
         else:
             ax.set_aspect("equal")
-        ax.set_xlabel("x / L")
-        ax.set_ylabel("y / L")
+        ax.set_xlabel(_lab(a, "x"))
+        ax.set_ylabel(_lab(a, "y"))
     ax_lab.set_title("lab frame")
     ax_body.set_title("swimmer's frame")
     (line_lab,) = ax_lab.plot(*lab[idx[0]].T, "k-", lw=2)
@@ -131,8 +132,7 @@ def animate(
                 line.set_data(data[:, 0], data[:, 1])
                 if dim == 3:
                     line.set_3d_properties(data[:, 2])
-            cyc = (t[i] - t[0]) * a.f_ref if a.f_ref else t[i]
-            unit = "beat cycles" if a.f_ref else "time units"
-            title.set_text(f"{a.report.get('beat_type')}: t = {cyc:.2f} {unit}")
+            unit = tlabel[len("time ("):-1]
+            title.set_text(f"{a.report.get('beat_type')}: t = {times[i]:.2f} {unit}")
             writer.grab_frame()
     return path

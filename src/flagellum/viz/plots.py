@@ -39,13 +39,44 @@ def _figure(width: float = 7.0, height: float = 4.5) -> Figure:
 
 
 def _cycles(a: Analysis) -> tuple[np.ndarray, str]:
+    """Time axis from the start of the file (not of the analysed window), in the units of
+    the data: seconds for data in seconds (tracks), else drive periods (or measured beat
+    periods when the driving is unknown)."""
+    t0 = float(a.trajectory.time[0])
+    if _units(a).get("time") == "s":
+        return a.time - t0, "time (s)"
     if a.f_ref:
-        return (a.time - a.time[0]) * a.f_ref, "time (beat cycles)"
-    return a.time - a.time[0], "time"
+        what = "drive periods" if a.f_drive else "beat periods"
+        return (a.time - t0) * a.f_ref, f"time ({what})"
+    return a.time - t0, f"time ({_units(a).get('time', 'time unit of the file')})"
+
+
+def _units(a: Analysis) -> dict:
+    return a.report.get("units") or {}
+
+
+def _in_um(a: Analysis) -> bool:
+    return _units(a).get("length") == "µm"
 
 
 def _length(a: Analysis) -> float:
+    """Divisor of lengths on the axes: 1 for data in µm (axes in µm), else L (axes in L)."""
+    if _in_um(a):
+        return 1.0
     return float(a.report.get("length") or a.centreline.s[-1])
+
+
+def _lab(a: Analysis, name: str, extra: str = "") -> str:
+    """Axis label of a length: ``"x (µm)"`` for data in µm, ``"x / L"`` otherwise."""
+    base = f"{name} (µm)" if _in_um(a) else f"{name} / L"
+    return f"{base} {extra}".strip()
+
+
+def _per_length(a: Analysis, name: str = "") -> str:
+    """Label of a curvature: ``"kappa (1/µm)"`` or ``"kappa (1/L)"``."""
+    unit = _units(a).get("length", "length")
+    unit = unit if unit in ("µm", "L") else "length unit"
+    return f"{name} (1/{unit})".strip()
 
 
 def swimmer_frame(a: Analysis) -> np.ndarray:
@@ -96,9 +127,9 @@ def plot_beat_cycle(a: Analysis, n_frames: int = 12) -> Figure:
             xlim=(-lim, lim),
             ylim=(-lim, lim),
             zlim=(-lim, lim),
-            xlabel="x / L (long axis)",
-            ylabel="y / L",
-            zlabel="z / L (beat-plane normal)",
+            xlabel=_lab(a, "x", "(long axis)"),
+            ylabel=_lab(a, "y"),
+            zlabel=_lab(a, "z", "(beat-plane normal)"),
         )
         ax.set_box_aspect((1, 1, 1))
     else:
@@ -108,7 +139,7 @@ def plot_beat_cycle(a: Analysis, n_frames: int = 12) -> Figure:
             ax.plot(x[i, :, 0], x[i, :, 1], color=col, lw=1.5)
             ax.plot(*x[i, 0], "o", color=col, ms=3)
         ax.set_aspect("equal")
-        ax.set(xlabel="x / L (head-tail chord)", ylabel="y / L")
+        ax.set(xlabel=_lab(a, "x", "(head-tail chord)"), ylabel=_lab(a, "y"))
     ax.set_title(f"one beat cycle, swimmer's frame ({a.report.get('beat_type')}); dots: head")
     return fig
 
@@ -135,7 +166,7 @@ def _kymo(
     else:
         kw = {"cmap": "magma", "vmin": 0.0, "vmax": float(np.percentile(field, 99)) or 1.0}
     im = ax.pcolormesh(t, s / length, field.T, shading="auto", rasterized=True, **kw)
-    ax.set(title=title, xlabel=tlabel, ylabel="s / L")
+    ax.set(title=title, xlabel=tlabel, ylabel=_lab(a, "s"))
     fig.colorbar(im, ax=ax, label=label)
 
 
@@ -146,21 +177,24 @@ def plot_kymographs(a: Analysis, cycles: float | None = 6.0) -> Figure:
     thesis's figs. 4.10 and 7.3, so that the travelling waves can be seen); None
     shows the whole window.
     """
-    panels = [(a.kappa, a.centreline.s, "Frenet curvature", False, "kappa (1/length)")]
+    panels = [(a.kappa, a.centreline.s, "Frenet curvature", False,
+               _per_length(a, "kappa"))]
     if a.tau is not None:
-        panels.append((a.tau, a.centreline.s, "torsion (regularised)", True, "tau (1/length)"))
+        panels.append((a.tau, a.centreline.s, "torsion (regularised)", True,
+                       _per_length(a, "tau")))
     panels.append(
         (
             a.signed_curvature,
             a.s_signed,
             f"signed curvature ({a.curvature_source})",
             True,
-            "1/length",
+            _per_length(a),
         )
     )
     if a.omega is not None:
         for j, name in enumerate(("twist Omega1", "curvature Omega2", "curvature Omega3")):
-            panels.append((a.omega[..., j], a.s_omega, f"material {name}", True, "1/length"))
+            panels.append((a.omega[..., j], a.s_omega, f"material {name}", True,
+                           _per_length(a)))
     ncol = 2 if len(panels) > 1 else 1
     nrow = int(np.ceil(len(panels) / ncol))
     fig = _figure(11.0, 3.0 * nrow)
@@ -179,10 +213,10 @@ def plot_pod_modes(a: Analysis, n_modes: int = 3) -> Figure:
     fig = _figure(10.0, 4.0)
     ax1, ax2, ax3 = fig.subplots(1, 3)
     ax1.plot(s, p.mean, "k")
-    ax1.set(title="mean signed curvature", xlabel="s / L", ylabel="1/length")
+    ax1.set(title="mean signed curvature", xlabel=_lab(a, "s"), ylabel=_per_length(a))
     for i in range(min(n_modes, p.modes.shape[0])):
         ax2.plot(s, p.modes[i], label=f"mode {i + 1} ({p.variance_fraction[i]:.1%})")
-    ax2.set(title="spatial modes", xlabel="s / L")
+    ax2.set(title="spatial modes", xlabel=_lab(a, "s"), ylabel="mode shape (unit norm)")
     ax2.legend(fontsize=8)
     k = min(10, p.cumulative.size)
     ax3.plot(np.arange(1, k + 1), p.cumulative[:k], "o-", label="signed curvature")
@@ -205,7 +239,8 @@ def plot_limit_cycle(a: Analysis) -> Figure:
         sc = ax.scatter(b[:, 0], b[:, 1], c=t, s=3, cmap="viridis")
         ax.plot(b[:, 0], b[:, 1], color="grey", lw=0.3)
         fig.colorbar(sc, ax=ax, label=tlabel)
-    ax.set(xlabel="B1", ylabel="B2", title="limit cycle of the signed curvature")
+    ax.set(xlabel=_per_length(a, "B1"), ylabel=_per_length(a, "B2"),
+           title="limit cycle of the signed curvature")
     ax.set_aspect("equal", adjustable="datalim")
     return fig
 
@@ -248,14 +283,14 @@ def plot_head_trajectory(a: Analysis) -> Figure:
         ax.plot(h[:, 0], h[:, 1], h[:, 2], lw=0.8)
         ax.scatter(*h[0], color="g", s=15, label="start")
         ax.scatter(*h[-1], color="r", s=15, label="end")
-        ax.set(xlabel="x / L", ylabel="y / L", zlabel="z / L")
+        ax.set(xlabel=_lab(a, "x"), ylabel=_lab(a, "y"), zlabel=_lab(a, "z"))
     else:
         ax = fig.add_subplot(1, 2 if wall else 1, 1)
         ax.plot(h[:, 0], h[:, 1], lw=0.8)
         ax.plot(*h[0], "go", ms=4, label="start")
         ax.plot(*h[-1], "ro", ms=4, label="end")
         ax.set_aspect("equal", adjustable="datalim")
-        ax.set(xlabel="x / L", ylabel="y / L")
+        ax.set(xlabel=_lab(a, "x"), ylabel=_lab(a, "y"))
     ax.set_title("head trajectory")
     ax.legend(fontsize=8)
     if wall:
@@ -266,7 +301,7 @@ def plot_head_trajectory(a: Analysis) -> Figure:
         if acc is not None:
             ax2.axhline(acc, color="r", ls="--", lw=1, label=f"accumulation {acc:.3f} L")
             ax2.legend(fontsize=8)
-        ax2.set(xlabel=tlabel, ylabel="head height / L", title="height above the wall")
+        ax2.set(xlabel=tlabel, ylabel=_lab(a, "head height"), title="height above the wall")
     return fig
 
 
