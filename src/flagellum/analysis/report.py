@@ -476,6 +476,7 @@ def compute(
             q_u = q_u / np.linalg.norm(q_u, axis=-1, keepdims=True)
         traj = Trajectory(t_u, pos_u, q_u, dict(traj.attrs), traj.source)
     n_frames_total = traj.n_frames
+    file_time_start = float(traj.time[0])  # before the transient is cut off (figure axes)
     if skip_cycles and skip_cycles > 0 and f_drive is not None:
         # the transient is known in time: drop it before the per-frame geometry (which
         # dominates the cost), rather than fitting every frame and discarding most
@@ -832,6 +833,7 @@ def compute(
         "n_frames": n_frames_total,
         "n_frames_analysed": int(t.size),
         "n_points": traj.n_points,
+        "file_time_start": file_time_start,
         "time_start": float(t[0]),
         "time_end": float(t[-1]),
         "skip_cycles": float(skip_cycles or 0.0),

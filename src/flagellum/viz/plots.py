@@ -42,7 +42,7 @@ def _cycles(a: Analysis) -> tuple[np.ndarray, str]:
     """Time axis from the start of the file (not of the analysed window), in the units of
     the data: seconds for data in seconds (tracks), else drive periods (or measured beat
     periods when the driving is unknown)."""
-    t0 = float(a.trajectory.time[0])
+    t0 = float(a.report.get("file_time_start", a.trajectory.time[0]))
     if _units(a).get("time") == "s":
         return a.time - t0, "time (s)"
     if a.f_ref:
