@@ -233,16 +233,16 @@ def render(
         float | None,
         typer.Option(
             "--length-scale",
-            help="µm per length unit of the file (default: the "
-            "filament is made 50 µm long, or 1 for files in µm).",
+            help="µm per length unit of the file (default: the run's [physical] scale, "
+            "else the filament is made 50 µm long, or 1 for files in µm).",
         ),
     ] = None,
     time_scale: Annotated[
         float | None,
         typer.Option(
             "--time-scale",
-            help="Seconds per time unit of the file (default: the "
-            "driving frequency becomes 20 Hz, or 1 for files in s).",
+            help="Seconds per time unit of the file (default: the run's [physical] "
+            "scale, else the driving frequency becomes 20 Hz, or 1 for files in s).",
         ),
     ] = None,
     shape: Annotated[str, typer.Option("--shape", help="Frame size ROWSxCOLS.")] = "256x256",
@@ -285,6 +285,11 @@ def render(
         fail(str(exc))
     attrs = traj.attrs
     units_um = str(attrs.get("length_units", "")).lower() in ("um", "µm", "micron")
+    physical = _attr(attrs, "length_scale_um"), _attr(attrs, "time_scale_s")  # [physical]
+    if length_scale is None and physical[0]:
+        length_scale = physical[0]
+    if time_scale is None and physical[1]:
+        time_scale = physical[1]
     if length_scale is None:
         if units_um:
             length_scale = 1.0
@@ -331,6 +336,15 @@ def render(
         f"{output}: {rendered.video.n_frames} frames of {rows}x{cols} pixels, "
         f"{pixel_size:g} µm/pixel, {rendered.video.fps or 0:.4g} frames/s"
     )
+
+
+def _attr(attrs: dict, key: str) -> float | None:
+    """A positive number from the file's attributes, else None."""
+    try:
+        value = float(np.ravel(attrs[key])[0])
+    except (KeyError, TypeError, ValueError, IndexError):
+        return None
+    return value if np.isfinite(value) and value > 0 else None
 
 
 def _filament_length(traj) -> float:
