@@ -6,7 +6,6 @@ import json
 import subprocess
 import sys
 import tomllib
-from fnmatch import fnmatch
 from pathlib import Path
 
 import pytest
@@ -31,12 +30,12 @@ def test_package_data_ships_every_example():
     pyproject = tomllib.loads((ROOT / "pyproject.toml").read_text())
     patterns = pyproject["tool"]["setuptools"]["package-data"]["flagellum"]
     package = EXAMPLES.parent
-    files = [p for p in EXAMPLES.rglob("*") if p.is_file() and "__pycache__" not in p.parts]
-    unshipped = [p for p in files
-                 if not any(fnmatch(str(p.relative_to(package)), pat) for pat in patterns)]
-    assert not unshipped
+    files = {p for p in EXAMPLES.rglob("*") if p.is_file() and "__pycache__" not in p.parts}
+    # setuptools globs each pattern in the package folder ('*' does not cross folders)
+    shipped = {p for pat in patterns for p in package.glob(pat)}
+    assert not files - shipped
     for pat in patterns:  # no pattern that matches nothing
-        assert any(fnmatch(str(p.relative_to(package)), pat) for p in files), pat
+        assert list(package.glob(pat)), pat
 
 
 @pytest.mark.parametrize("path", CONFIGS, ids=[p.name for p in CONFIGS])
