@@ -159,7 +159,7 @@ def test_every_writing_command_refuses_to_replace_unless_forced(files, tmp_path,
     _no_partials(tmp_path)
 
 
-@pytest.mark.parametrize("command", ["render", "track", "animate", "table"])
+@pytest.mark.parametrize("command", ["render", "track", "animate", "plot", "table"])
 def test_unwritable_output_is_refused_before_any_work(files, monkeypatch, command):
     import importlib
 
@@ -172,6 +172,7 @@ def test_unwritable_output_is_refused_before_any_work(files, monkeypatch, comman
     monkeypatch.setattr(imaging, "read_video", boom)
     monkeypatch.setattr(imaging, "render_video", boom)
     monkeypatch.setattr(anim, "animate", boom)
+    monkeypatch.setattr(importlib.import_module("flagellum.analysis"), "compute", boom)
     args = _commands(files, __import__("pathlib").Path(UNWRITABLE))[command]
     r = runner.invoke(app, args)
     assert r.exit_code == EXIT_CANNOT_WRITE, r.output
@@ -245,7 +246,8 @@ def test_analyze_many_files_into_one_table(files, tmp_path):
     assert len(list(csv.DictReader(io.StringIO(r.stdout)))) == 2
 
 
-@pytest.mark.parametrize("fmt, magic", [("svg", b"<?xml"), ("pdf", b"%PDF")])
+@pytest.mark.parametrize("fmt, magic", [("svg", b"<?xml"),
+                                        pytest.param("pdf", b"%PDF", marks=pytest.mark.slow)])
 def test_plot_formats(files, tmp_path, fmt, magic):
     out = tmp_path / "figs"
     r = runner.invoke(app, ["plot", str(files["traj"]), "-o", str(out), "--format", fmt])
