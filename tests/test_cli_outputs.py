@@ -256,3 +256,19 @@ def test_plot_formats(files, tmp_path, fmt, magic):
     assert len(made) >= 5 and all(p.read_bytes()[:5].startswith(magic[:4]) for p in made)
     bad = runner.invoke(app, ["plot", str(files["traj"]), "-o", str(out), "--format", "jpg"])
     assert bad.exit_code == EXIT_BAD_INPUT
+
+
+def test_sigterm_becomes_an_interrupt_that_removes_the_partial_file(tmp_path):
+    import os
+    import signal
+
+    from flagellum.cli._output import terminate_as_interrupt
+
+    out = tmp_path / "x.tif"
+    with pytest.raises(KeyboardInterrupt, match="SIGTERM"), terminate_as_interrupt(), \
+            atomic_output(out) as partial:
+        partial.write_bytes(b"half")
+        os.kill(os.getpid(), signal.SIGTERM)
+    assert not out.exists()
+    _no_partials(tmp_path)
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL  # handler restored

@@ -37,6 +37,7 @@ __all__ = [
     "interrupted",
     "partial_path",
     "reason",
+    "terminate_as_interrupt",
     "write_failed",
 ]
 
@@ -172,6 +173,26 @@ def atomic_output(path: Path) -> Iterator[Path]:
     except OSError:
         _remove(tmp)
         raise
+
+
+@contextlib.contextmanager
+def terminate_as_interrupt() -> Iterator[None]:
+    """Turn SIGTERM into :class:`KeyboardInterrupt` inside the block (main thread only),
+    so that a killed command removes its partial file and says so, as after Ctrl-C."""
+    import signal
+
+    def _raise(signum, frame):  # noqa: ARG001
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    try:
+        previous = signal.signal(signal.SIGTERM, _raise)
+    except ValueError:  # not in the main thread
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _remove(tmp: Path) -> None:

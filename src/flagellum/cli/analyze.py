@@ -26,6 +26,7 @@ from flagellum.cli._output import (
     check_outputs,
     interrupted,
     partial_path,
+    terminate_as_interrupt,
     write_failed,
 )
 
@@ -55,7 +56,8 @@ def _guard(fn: Callable[[], Any], output: Path | None = None) -> Any:
     from flagellum.analysis.io import TrajectoryError
 
     try:
-        return fn()
+        with terminate_as_interrupt():
+            return fn()
     except typer.Exit:
         raise
     except KeyboardInterrupt:

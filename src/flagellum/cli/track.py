@@ -13,7 +13,13 @@ import typer
 
 from flagellum.cli import app
 from flagellum.cli._errors import EXIT_BAD_INPUT, fail
-from flagellum.cli._output import atomic_output, check_output, interrupted, write_failed
+from flagellum.cli._output import (
+    atomic_output,
+    check_output,
+    interrupted,
+    terminate_as_interrupt,
+    write_failed,
+)
 
 
 def _channel(value: str | None):
@@ -110,7 +116,7 @@ def track(
     if overlay is not None:
         check_output(overlay, force=force)
     kept = f"nothing was written to {out}"
-    with warnings.catch_warnings(record=True) as caught:
+    with warnings.catch_warnings(record=True) as caught, terminate_as_interrupt():
         warnings.simplefilter("always")
         try:
             settings = load_settings(config)
@@ -321,9 +327,10 @@ def render(
         head_flash=flash, head_semi_axes_um=Microscope().head_semi_axes_um if head else None,
     )  # fmt: skip
     try:
-        rendered = render_video(pos, t_s, mic, quaternion=quat, view=_VIEWS[view])
-        with atomic_output(output) as partial:
-            write_video(rendered.video, partial)
+        with terminate_as_interrupt():
+            rendered = render_video(pos, t_s, mic, quaternion=quat, view=_VIEWS[view])
+            with atomic_output(output) as partial:
+                write_video(rendered.video, partial)
     except ImagingError as exc:
         if "Could not write" in str(exc):
             write_failed(output, str(exc).removeprefix("Could not write ").rstrip("."))
