@@ -272,3 +272,16 @@ def test_sigterm_becomes_an_interrupt_that_removes_the_partial_file(tmp_path):
     assert not out.exists()
     _no_partials(tmp_path)
     assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL  # handler restored
+
+
+def test_render_makes_the_filament_50_um_long_not_its_centre_span():
+    """A run's 50 segment centres span 49 ΔL = 0.98 L; the filament is N ΔL = L long."""
+    from flagellum.analysis.io import Trajectory
+    from flagellum.cli.track import _filament_length
+
+    x = (np.arange(50) + 0.5) * 0.02
+    pos = np.zeros((2, 50, 3))
+    pos[..., 0] = x
+    t = np.array([0.0, 1.0])
+    assert _filament_length(Trajectory(t, pos, None, {"length": 1.0})) == pytest.approx(1.0)
+    assert _filament_length(Trajectory(t, pos, None, {})) == pytest.approx(1.0)
