@@ -33,6 +33,10 @@ from pathlib import Path
 
 import numpy as np
 
+# one copy of the growth-rate computation, flagellum.analysis.growth (``flagellum sweep``
+# uses it too); the names stay importable from here for continuation.py
+from flagellum.analysis.growth import WINDOW, growth_rate, per_beat_median  # noqa: F401
+
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "docs" / "thesis_labels"
 RESULTS = OUT / "stability_map.json"
@@ -56,46 +60,11 @@ def config(s: float, a: float, k: float, tensors: str, beats: int, perturbation:
     )
 
 
-def per_beat_median(values: np.ndarray, per_beat: int = PER_BEAT) -> np.ndarray:
-    """Median per beat of a per-frame quantity (frame 0 at t = 0, then per_beat a beat)."""
-    n = (len(values) - 1) // per_beat
-    return np.array([np.median(values[1 + i * per_beat: 1 + (i + 1) * per_beat])
-                     for i in range(n)])
-
-
 def extent_per_beat(position: np.ndarray, length: float) -> np.ndarray:
     """Median σ3/L per beat of centrelines ``position`` (T, N, 3) saved PER_BEAT a beat."""
-    from flagellum.analysis.geometry import principal_extents
+    from flagellum.analysis.growth import extent_per_beat as per_beat_extent
 
-    return per_beat_median(principal_extents(position)[:, 2] / length)
-
-
-#: below this σ3/L the extent is the solver's noise floor (about 5e-9 L at the default
-#: tolerance); above the upper bound the out-of-plane motion is no longer linear
-WINDOW = (2e-8, 1e-3)
-
-
-def growth_rate(extent: np.ndarray) -> tuple[float | None, str]:
-    """Exponential rate (per beat) of the extent while it is inside WINDOW, from beat 1.
-
-    Returns the rate and what it means: "grows" or "decays" (a fitted rate);
-    "decays within a beat" (below the window from beat 1 on: the rate is the bound
-    ``log(e1 / e0)``, the true decay is faster); "3D within a beat" (above the window
-    from beat 1 on: no linear phase is seen, rate None).
-    """
-    b = np.arange(len(extent))
-    ok = (b >= 1) & (extent > WINDOW[0]) & (extent < WINDOW[1])
-    if ok.sum() < 3:
-        if (extent[1:] >= WINDOW[1]).any():
-            return None, "3D within a beat"
-        return float(np.log(extent[1] / extent[0])), "decays within a beat"
-    # the linear phase ends where the extent first leaves the window upwards
-    idx = np.flatnonzero(ok)
-    stop = np.flatnonzero((b > idx[0]) & ((extent >= WINDOW[1]) | (extent <= WINDOW[0])))
-    if stop.size:
-        idx = idx[idx < stop[0]]
-    slope = float(np.polyfit(b[idx], np.log(extent[idx]), 1)[0])
-    return slope, "grows" if slope > 0 else "decays"
+    return per_beat_extent(position, length, PER_BEAT)
 
 
 def one(s: float, a: float, k: float, tensors: str, beats: int, skip: int,

@@ -120,9 +120,8 @@ def out_of_plane_history(path: Path, per_beat: int = 20) -> dict:
     with h5py.File(path, "r") as f:
         pos = np.asarray(f["position"][...], dtype=float)
         length = float(np.ravel(f.attrs["length"])[0])
-    from stability_map import per_beat_median
-
     from flagellum.analysis.geometry import principal_extents
+    from flagellum.analysis.growth import per_beat_median
 
     ok = np.isfinite(pos).all(axis=(1, 2))
     sv = principal_extents(pos[ok])  # (T, 3)

@@ -1,0 +1,191 @@
+"""The catalogue of a sweep: run files, run records and the table ``runs.csv``.
+
+Layout of ``CATALOGUE/``:
+
+* ``runs/KEY.nc`` -- the trajectory of one run (``docs/trajectory-format.md``);
+* ``runs/KEY.json`` -- its record (status, reason, seconds, growth rate, analysis
+  summary), written atomically once the run and its analysis are finished;
+* ``runs.csv`` -- the table: one row per point of the sweep, in sweep order;
+* ``sweep.json`` -- the axes, ``skip_cycles`` and highlighted paths of the sweep that
+  last wrote the table (what ``flagellum phasemap`` reads besides the table);
+* ``.locks/`` -- one lock file per run key.
+
+The table is never edited in place: it is rebuilt from the sweep's points and the run
+records (:func:`build_table`) and replaced atomically (:func:`write_table`), so a sweep
+killed at any moment leaves either the previous table or the new one, and the next
+invocation rebuilds it from what is on disk.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+from flagellum.sweep.spec import Point, Sweep
+from flagellum.sweep.worker import read_record, write_atomic
+
+TABLE = "runs.csv"
+SPEC = "sweep.json"
+#: the columns after the axis keys, in this order; the analysis summary follows
+COLUMNS = ("status", "beat_type", "beat_type_confidence", "reason", "growth_per_beat",
+           "growth_trend", "run_file", "seconds", "key")
+STATUSES = ("done", "failed", "running", "pending")
+
+
+def point_status(record: Mapping[str, Any] | None, running: bool) -> str:
+    """``done`` or ``failed`` from a record, else ``running`` or ``pending``."""
+    if record is not None:
+        return str(record["status"])
+    return "running" if running else "pending"
+
+
+def build_table(sweep: Sweep, points: list[Point], running: Iterable[str] = (),
+                records: Mapping[str, dict] | None = None) -> list[dict[str, Any]]:
+    """The rows of the table, one per point, from the run records on disk.
+
+    Parameters
+    ----------
+    sweep : Sweep
+        The sweep (its catalogue and ``skip_cycles``).
+    points : list of Point
+        Its points, in order.
+    running : iterable of str
+        Keys of the runs in progress now.
+    records : mapping, optional
+        Records already in memory (key → record), e.g. failures of this invocation that
+        are not kept on disk (a worker that died too often); those on disk win.
+
+    Returns
+    -------
+    list of dict
+        Column → value; a record whose ``skip_cycles`` differs from the sweep's counts
+        as missing (its analysis is redone).
+    """
+    running = set(running)
+    extra = dict(records or {})
+    rows = []
+    for p in points:
+        rec = read_record(sweep.catalogue, p.key)
+        if rec is not None and rec.get("skip_cycles") != sweep.skip_cycles:
+            rec = None
+        if rec is None and p.key in extra and p.key not in running:
+            rec = extra[p.key]
+        row: dict[str, Any] = dict(p.values)
+        row["status"] = point_status(rec, p.key in running)
+        row["key"] = p.key
+        if rec is not None:
+            s = rec.get("summary", {})
+            row["beat_type"] = s.get("beat_type")
+            row["reason"] = rec.get("reason")
+            row["growth_per_beat"] = rec.get("growth_per_beat")
+            row["growth_trend"] = rec.get("growth_trend")
+            row["run_file"] = rec.get("run_file")
+            row["seconds"] = rec.get("seconds")
+            for name, value in s.items():
+                row.setdefault(name, value)
+        elif p.error is not None:
+            row["reason"] = f"bad setting: {p.error}"
+        rows.append(row)
+    return rows
+
+
+def columns(sweep: Sweep, rows: list[dict[str, Any]]) -> list[str]:
+    """Axis keys, then :data:`COLUMNS`, then every other entry in order of appearance."""
+    cols = list(sweep.axes) + [c for c in COLUMNS if c not in sweep.axes]
+    seen = set(cols)
+    for row in rows:
+        for name in row:
+            if name not in seen:
+                seen.add(name)
+                cols.append(name)
+    return cols
+
+
+def _cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else str(value)
+    if isinstance(value, list | tuple | dict):
+        return json.dumps(value)
+    return str(value)
+
+
+def table_text(sweep: Sweep, rows: list[dict[str, Any]]) -> str:
+    """CSV text of the rows (header first; None as an empty cell, floats exact)."""
+    cols = columns(sweep, rows)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(cols)
+    for row in rows:
+        w.writerow([_cell(row.get(c)) for c in cols])
+    return buf.getvalue()
+
+
+def write_table(sweep: Sweep, rows: list[dict[str, Any]]) -> Path:
+    """Replace ``CATALOGUE/runs.csv`` atomically with the rows; its path."""
+    path = sweep.catalogue / TABLE
+    write_atomic(path, table_text(sweep, rows))
+    return path
+
+
+def write_spec(sweep: Sweep) -> Path:
+    """Replace ``CATALOGUE/sweep.json`` atomically with the sweep's description."""
+    path = sweep.catalogue / SPEC
+    write_atomic(path, json.dumps(sweep.describe(), indent=1) + "\n")
+    return path
+
+
+def counts(rows: list[dict[str, Any]]) -> dict[str, int]:
+    """Number of rows per status (every status of :data:`STATUSES` present)."""
+    out = dict.fromkeys(STATUSES, 0)
+    for row in rows:
+        out[row["status"]] = out.get(row["status"], 0) + 1
+    return out
+
+
+def parse_cell(text: str) -> Any:
+    """A table cell back to a value: None, a number, a JSON list, or the string."""
+    if text == "":
+        return None
+    if text in ("true", "false"):
+        return text == "true"
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        pass
+    if text[:1] in "[{":
+        try:
+            return json.loads(text)
+        except ValueError:
+            pass
+    return text
+
+
+def read_table(catalogue: str | Path) -> tuple[list[dict[str, Any]], dict[str, Any]]:
+    """The rows of ``CATALOGUE/runs.csv`` (values parsed) and ``sweep.json``.
+
+    Raises
+    ------
+    FileNotFoundError
+        If the catalogue has no table.
+    """
+    catalogue = Path(catalogue)
+    text = (catalogue / TABLE).read_text(encoding="utf-8")
+    rows = [{k: parse_cell(v) for k, v in r.items()} for r in csv.DictReader(io.StringIO(text))]
+    try:
+        spec = json.loads((catalogue / SPEC).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        spec = {"axes": {}, "highlight": []}
+    return rows, spec

@@ -1,0 +1,56 @@
+"""Run keys: a hash of a run's fully resolved settings.
+
+Two points with the same resolved configuration (every default filled in, as
+:meth:`~flagellum.config.SimulationConfig.to_dict` gives it) have the same key, whatever
+sweep file, axis order or spelling produced them; any change of a setting (the run
+length included) gives a new key, so a new run. The key names the run's files in the
+catalogue (``runs/KEY.nc``, ``runs/KEY.json``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from typing import Any
+
+from flagellum.config import SimulationConfig
+
+#: hex digits of the SHA-256 kept: 64 bits, no collision in any sweep a cluster can run
+KEY_LENGTH = 16
+
+
+def _digest(data: Any) -> str:
+    text = json.dumps(data, sort_keys=True, separators=(",", ":"), allow_nan=True)
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()[:KEY_LENGTH]
+
+
+def run_key(cfg: SimulationConfig) -> str:
+    """The key of a run: SHA-256 (first 16 hex digits) of its resolved settings.
+
+    Parameters
+    ----------
+    cfg : SimulationConfig
+        The run's configuration.
+
+    Returns
+    -------
+    str
+        16 lower-case hex digits.
+    """
+    return _digest(cfg.to_dict())
+
+
+def raw_key(raw: dict[str, Any]) -> str:
+    """The key of settings that do not make a valid configuration (a failed point).
+
+    Parameters
+    ----------
+    raw : dict
+        ``{section: {key: value}}`` as written.
+
+    Returns
+    -------
+    str
+        ``"invalid-"`` and 16 hex digits, never equal to a :func:`run_key`.
+    """
+    return "invalid-" + _digest(raw)

@@ -1,0 +1,243 @@
+"""One run of a sweep, start to record: simulate (fresh or resumed), analyse, record.
+
+:func:`perform` is what a worker process (local or Dask) executes for one point. It is
+idempotent: called again on the same task it finds what is already on disk and does
+only what is missing, so a run interrupted at any moment (SIGKILL included) is resumed,
+a finished one is not touched, and two workers never write the same run (an exclusive
+lock per run key). The simulator is called fresh only on a path that does not exist
+yet, and with ``resume`` on an existing one: nothing relies on overwriting a file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import fcntl
+import json
+import os
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+#: run-file statuses after which the simulator has nothing left to do
+_FINAL = ("completed", "stopped", "failed")
+#: analysis report entries that are not one number or word per run
+_NOT_SUMMARY = {"source", "classification"}
+
+
+@dataclass(frozen=True)
+class RunTask:
+    """Everything a worker needs for one point (picklable, no open files).
+
+    Attributes
+    ----------
+    key : str
+        Run key (:mod:`flagellum.sweep.keys`).
+    config_toml : str or None
+        The resolved configuration as TOML; None for an invalid point.
+    error : str or None
+        Why the point's settings are invalid.
+    catalogue : str
+        The catalogue directory (absolute path).
+    skip_cycles : float
+        Transient discarded by the analysis (beat cycles).
+    """
+
+    key: str
+    config_toml: str | None
+    error: str | None
+    catalogue: str
+    skip_cycles: float
+
+
+def run_path(catalogue: str | os.PathLike[str], key: str) -> Path:
+    """The trajectory file of a run: ``CATALOGUE/runs/KEY.nc``."""
+    return Path(catalogue) / "runs" / f"{key}.nc"
+
+
+def record_path(catalogue: str | os.PathLike[str], key: str) -> Path:
+    """The record (status, timing, analysis) of a run: ``CATALOGUE/runs/KEY.json``."""
+    return Path(catalogue) / "runs" / f"{key}.json"
+
+
+def read_record(catalogue: str | os.PathLike[str], key: str) -> dict | None:
+    """A run's record, or None when there is none (or it cannot be read)."""
+    try:
+        return json.loads(record_path(catalogue, key).read_text())
+    except (OSError, ValueError):
+        return None
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    with open(tmp, "w", encoding="utf-8") as fh:
+        fh.write(text)
+        fh.flush()
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)
+
+
+@contextlib.contextmanager
+def _run_lock(catalogue: str, key: str) -> Iterator[None]:
+    """Hold the exclusive lock of one run (blocks while another process holds it)."""
+    locks = Path(catalogue) / ".locks"
+    locks.mkdir(parents=True, exist_ok=True)
+    with open(locks / key, "a") as fh:
+        fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+
+
+def _file_status(path: Path) -> str | None:
+    """The ``status`` attribute of a run file; None if it cannot be read."""
+    import h5py
+
+    try:
+        with h5py.File(path, "r") as f:
+            status = f.attrs.get("status")
+    except OSError:
+        return None
+    if isinstance(status, bytes):
+        status = status.decode()
+    return None if status is None else str(status)
+
+
+def summary(report: dict) -> dict[str, Any]:
+    """The one-value-per-run entries of an ``analyze`` report, for the table.
+
+    Parameters
+    ----------
+    report : dict
+        :func:`flagellum.analysis.analyze` output.
+
+    Returns
+    -------
+    dict
+        Every entry that is a number, a string, a boolean or None, under its report
+        name, and the first two POD variances as ``pod_variance_1``, ``pod_variance_2``.
+    """
+    out: dict[str, Any] = {}
+    for name, value in report.items():
+        if name in _NOT_SUMMARY:
+            continue
+        if value is None or isinstance(value, bool | int | float | str):
+            out[name] = value
+    pod = report.get("pod_variance") or []
+    for i in range(2):
+        out[f"pod_variance_{i + 1}"] = float(pod[i]) if i < len(pod) else None
+    return out
+
+
+def _simulate(cfg, path: Path) -> str:
+    """Bring the run file at ``path`` to its end; the file's final status."""
+    from flagellum.simulation import ResumeError, run
+
+    status = _file_status(path) if path.exists() else None
+    if path.exists() and status is None:  # unreadable: a file no commit ever completed
+        path.unlink()
+    if status is not None and status.startswith(_FINAL):
+        return status
+    if path.exists():
+        try:
+            return run(cfg, path, resume=True).status
+        except ResumeError:  # no usable checkpoint: nothing saved worth keeping
+            path.unlink()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return run(cfg, path).status
+
+
+def _growth(cfg, path: Path) -> dict[str, Any]:
+    import h5py
+
+    from flagellum.analysis.growth import out_of_plane_growth
+
+    if cfg.output.per_beat is None:
+        return {"growth_per_beat": None, "growth_trend": "needs [output] per_beat"}
+    with h5py.File(path, "r") as f:
+        position = np.asarray(f["position"][...], dtype=float)
+    g = out_of_plane_growth(position, cfg.length, int(cfg.output.per_beat))
+    return {"growth_per_beat": g["growth_per_beat"], "growth_trend": g["growth_trend"]}
+
+
+def perform(task: RunTask) -> dict[str, Any]:
+    """Bring one point of a sweep to its record and return the record.
+
+    Parameters
+    ----------
+    task : RunTask
+        The point.
+
+    Returns
+    -------
+    dict
+        The record, as written to ``CATALOGUE/runs/KEY.json``: ``key``, ``status``
+        (``done`` or ``failed``), ``reason`` (why it failed, else None), ``run_file``
+        (relative to the catalogue; empty when there is none), ``run_status`` (the
+        file's status), ``seconds`` (wall time of this call), ``skip_cycles``,
+        ``growth_per_beat``, ``growth_trend`` and ``summary`` (:func:`summary`).
+
+    Notes
+    -----
+    A run that fails for a physical or numerical reason (no convergence, wall contact)
+    or a bad setting is recorded as ``failed`` with its reason; so is an error of the
+    analysis. Only an interruption (KeyboardInterrupt) leaves no record.
+    """
+    start = time.perf_counter()
+    with _run_lock(task.catalogue, task.key):
+        old = read_record(task.catalogue, task.key)
+        if old is not None and old.get("skip_cycles") == task.skip_cycles:
+            return old
+        record = _record(task)
+        record["seconds"] = round(time.perf_counter() - start, 3)
+        path = record_path(task.catalogue, task.key)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        write_atomic(path, json.dumps(record, indent=1, allow_nan=True) + "\n")
+        return record
+
+
+def _record(task: RunTask) -> dict[str, Any]:
+    from flagellum.analysis import analyze
+    from flagellum.config import ConfigError, config_from_toml
+
+    record: dict[str, Any] = {"key": task.key, "status": "failed", "reason": task.error,
+                              "run_file": "", "run_status": None, "seconds": None,
+                              "skip_cycles": task.skip_cycles, "growth_per_beat": None,
+                              "growth_trend": None, "summary": {}}
+    if task.config_toml is None:
+        return record
+    path = run_path(task.catalogue, task.key)
+    try:
+        cfg = config_from_toml(task.config_toml)
+        status = _simulate(cfg, path)
+    except ConfigError as exc:  # e.g. an unusable [initial] start_from
+        record["reason"] = f"bad setting: {exc}"
+        return record
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as exc:  # noqa: BLE001 - a crash of one run must not stop the others
+        record["reason"] = f"simulation error: {type(exc).__name__}: {exc}"
+        if path.exists():
+            record["run_file"] = str(path.relative_to(task.catalogue))
+        return record
+    record["run_file"] = str(path.relative_to(task.catalogue))
+    record["run_status"] = status
+    if status != "completed":
+        record["reason"] = status
+        return record
+    try:
+        record.update(_growth(cfg, path))
+        record["summary"] = summary(analyze(str(path), skip_cycles=task.skip_cycles))
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as exc:  # noqa: BLE001
+        record["reason"] = f"analysis error: {type(exc).__name__}: {exc}"
+        return record
+    record["status"] = "done"
+    return record
+
