@@ -17,6 +17,9 @@ from flagellum.cli._errors import fail
 def sweep(
     sweep_file: Annotated[Path, typer.Argument(help="Sweep file (TOML): base, catalogue, "
                                                "skip_cycles, [axes]; see docs/sweeps.md.")],
+    catalogue: Annotated[Path | None, typer.Option(
+        "--catalogue", "-c", help="Catalogue directory, instead of the sweep file's "
+                                  "'catalogue' (e.g. on a scratch file system).")] = None,
     workers: Annotated[int | None, typer.Option(
         "--workers", "-j", min=1, help="Local worker processes (default: every core).")] = None,
     serial: Annotated[bool, typer.Option(
@@ -49,6 +52,10 @@ def sweep(
         spec = load_sweep(sweep_file)
     except ConfigError as exc:
         fail(str(exc), code=2)
+    if catalogue is not None:
+        import dataclasses
+
+        spec = dataclasses.replace(spec, catalogue=catalogue.resolve())
     if dry_run:
         points = spec.points()
         todo = plan(spec, points) if spec.catalogue.exists() else points
@@ -75,7 +82,7 @@ def sweep(
     if not quiet:
         failed = [r for r in result.rows if r["status"] == "failed"]
         for r in failed[:10]:
-            typer.echo(f"failed: {' '.join(f'{k}={r[k]}' for k in spec.axes)}: {r.get('reason')}",
+            typer.echo(f"failed: {' '.join(f'{k}={r[k]}' for k in spec.keys)}: {r.get('reason')}",
                        err=True)
         typer.echo(f"{c['done']} done, {c['failed']} failed of {len(result.rows)} points "
                    f"({result.executed} run now); table {result.table}", err=True)

@@ -33,7 +33,7 @@ TABLE = "runs.csv"
 SPEC = "sweep.json"
 #: the columns after the axis keys, in this order; the analysis summary follows
 COLUMNS = ("status", "beat_type", "beat_type_confidence", "reason", "growth_per_beat",
-           "growth_trend", "run_file", "seconds", "key")
+           "growth_trend", "run_file", "seconds", "cpu_seconds", "key")
 STATUSES = ("done", "failed", "running", "pending")
 
 
@@ -86,6 +86,7 @@ def build_table(sweep: Sweep, points: list[Point], running: Iterable[str] = (),
             row["growth_trend"] = rec.get("growth_trend")
             row["run_file"] = rec.get("run_file")
             row["seconds"] = rec.get("seconds")
+            row["cpu_seconds"] = rec.get("cpu_seconds")
             for name, value in s.items():
                 row.setdefault(name, value)
         elif p.error is not None:
@@ -95,8 +96,8 @@ def build_table(sweep: Sweep, points: list[Point], running: Iterable[str] = (),
 
 
 def columns(sweep: Sweep, rows: list[dict[str, Any]]) -> list[str]:
-    """Axis keys, then :data:`COLUMNS`, then every other entry in order of appearance."""
-    cols = list(sweep.axes) + [c for c in COLUMNS if c not in sweep.axes]
+    """The varying keys (:attr:`Sweep.keys`), then :data:`COLUMNS`, then the rest in order."""
+    cols = sweep.keys + [c for c in COLUMNS if c not in sweep.keys]
     seen = set(cols)
     for row in rows:
         for name in row:

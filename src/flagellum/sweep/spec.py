@@ -9,6 +9,10 @@ A sweep file (TOML)::
     "driving.S" = [2, 3, 4]       # a scalar for S, A, k means that value on d3, zero on d1, d2
     "driving.A" = { start = 5, stop = 30, step = 2.5 }
 
+    [[points]]                    # optional: explicit points (dotted key = value), each
+    "driving.S" = 2.5             # run with every combination of [axes]
+    "driving.A" = 25
+
     [[highlight]]                 # optional: points that phasemap marks and joins, in order
     label = "sea urchin 1, 1500, 4000 cP"
     points = [[2.5, 25], [15.6, 25], [19.9, 25]]   # (x, y) of the map, S and A by default
@@ -17,7 +21,9 @@ A sweep file (TOML)::
 ``base`` may be left out (the defaults of ``flagellum simulate``), ``catalogue``
 defaults to the sweep file's name without ``.toml``, ``skip_cycles`` to 0. An axis is a
 list of values or a range ``{start, stop, step}`` (``stop`` included when it lies on the
-grid) or ``{start, stop, num}`` (``num`` values, both ends included). Every problem is
+grid) or ``{start, stop, num}`` (``num`` values, both ends included). With
+``[[points]]`` the runs are every point times every combination of the axes (a path
+or a scattered set of points that is no product). Every problem is
 one :class:`~flagellum.config.ConfigError` naming the key and what is allowed.
 """
 
@@ -35,7 +41,7 @@ from typing import Any
 from flagellum.config import ConfigError, SimulationConfig, config_from_dict
 
 #: the sections of a simulate configuration and their keys
-_TOP_KEYS = ("base", "catalogue", "skip_cycles", "axes", "highlight", "description")
+_TOP_KEYS = ("base", "catalogue", "skip_cycles", "axes", "points", "highlight", "description")
 _VECTOR_KEYS = {("driving", "S"), ("driving", "A"), ("driving", "k")}
 
 
@@ -101,6 +107,8 @@ class Sweep:
         Paths to mark on the phase maps.
     description : str
         Free text.
+    explicit : list of dict
+        The ``[[points]]``: dotted key → value each (empty: the axes alone).
     """
 
     source: Path
@@ -110,6 +118,15 @@ class Sweep:
     axes: dict[str, list[Any]]
     highlight: list[Highlight]
     description: str = ""
+    explicit: list[dict[str, Any]] = field(default_factory=list)
+
+    @property
+    def keys(self) -> list[str]:
+        """The dotted keys that vary: those of ``[[points]]``, then the axes."""
+        out: list[str] = []
+        for p in self.explicit:
+            out += [k for k in p if k not in out]
+        return out + [k for k in self.axes if k not in out]
 
     def points(self) -> list[Point]:
         """The runs: the product of the axes, the last axis varying fastest."""
@@ -117,8 +134,9 @@ class Sweep:
 
         names = list(self.axes)
         out = []
-        for combo in itertools.product(*(self.axes[n] for n in names)):
-            values = dict(zip(names, combo, strict=True))
+        for extra, combo in itertools.product(self.explicit or [{}],
+                                              itertools.product(*(self.axes[n] for n in names))):
+            values = {**extra, **dict(zip(names, combo, strict=True))}
             raw = copy.deepcopy(self.base)
             for name, value in values.items():
                 section, key = name.split(".", 1)
@@ -138,6 +156,8 @@ class Sweep:
             "description": self.description,
             "skip_cycles": self.skip_cycles,
             "axes": self.axes,
+            "points": self.explicit,
+            "keys": self.keys,
             "highlight": [{"label": h.label, "points": h.points, "where": h.where}
                           for h in self.highlight],
         }
@@ -181,10 +201,10 @@ def _grid(name: str, spec: dict[str, Any]) -> list[float]:
     return [float(f"{v:.12g}") for v in values]
 
 
-def _axis(name: Any, spec: Any) -> list[Any]:
+def _dotted(name: Any, where: str) -> tuple[str, str]:
+    """Check a dotted key 'section.key' of the simulate configuration."""
     from flagellum.config import _SECTION_MODELS  # the sections and their keys
 
-    where = f"[axes] {name}"
     section, _, key = str(name).partition(".")
     if section not in _SECTION_MODELS or not key:
         raise ConfigError(f"{where}: an axis is a dotted key 'section.key' of the simulate "
@@ -194,6 +214,12 @@ def _axis(name: Any, spec: Any) -> list[Any]:
     if key not in allowed:
         raise ConfigError(f"{where}: [{section}] has no key {key!r}; allowed: "
                           f"{', '.join(allowed)}.", where)
+    return section, key
+
+
+def _axis(name: Any, spec: Any) -> list[Any]:
+    where = f"[axes] {name}"
+    section, key = _dotted(name, where)
     if isinstance(spec, dict):
         values = _grid(name, spec)
     elif isinstance(spec, list):
@@ -295,10 +321,37 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
         raise ConfigError("[axes] must be a table of dotted keys, e.g. \"driving.S\" = [2, 3].",
                           "axes")
     axes = {str(name): _axis(name, spec) for name, spec in axes_raw.items()}
+    explicit = _explicit(data.get("points", []))
     for name, values in axes.items():  # relative start_from values: relative to the sweep file
         if name == "initial.start_from":
-            axes[name] = [str(here / v) if isinstance(v, str) and not os.path.isabs(v) else v
-                          for v in values]
+            axes[name] = [_relative(here, v) for v in values]
+    for p in explicit:
+        if "initial.start_from" in p:
+            p["initial.start_from"] = _relative(here, p["initial.start_from"])
+    clash = sorted({k for p in explicit for k in p} & set(axes))
+    if clash:
+        raise ConfigError(f"{clash[0]} is both an axis and a key of [[points]]; give it in "
+                          "one place.", clash[0])
     return Sweep(source=source, base=base, catalogue=here / catalogue, skip_cycles=float(skip),
                  axes=axes, highlight=_highlights(data.get("highlight", [])),
-                 description=str(data.get("description", "")))
+                 description=str(data.get("description", "")), explicit=explicit)
+
+
+def _relative(here: Path, value: Any) -> Any:
+    return str(here / value) if isinstance(value, str) and not os.path.isabs(value) else value
+
+
+def _explicit(raw: Any) -> list[dict[str, Any]]:
+    where = "[[points]]"
+    if not isinstance(raw, list) or not all(isinstance(p, dict) and p for p in raw):
+        raise ConfigError(f"{where} must be an array of tables of dotted keys, e.g. "
+                          "[[points]] \"driving.S\" = 2.5.", where)
+    seen = set()
+    for p in raw:
+        for name in p:
+            _dotted(name, f"{where} {name}")
+        r = repr(sorted(p.items()))
+        if r in seen:
+            raise ConfigError(f"{where}: the point {p!r} appears twice.", where)
+        seen.add(r)
+    return [dict(p) for p in raw]

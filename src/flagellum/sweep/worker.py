@@ -179,7 +179,8 @@ def perform(task: RunTask) -> dict[str, Any]:
         The record, as written to ``CATALOGUE/runs/KEY.json``: ``key``, ``status``
         (``done`` or ``failed``), ``reason`` (why it failed, else None), ``run_file``
         (relative to the catalogue; empty when there is none), ``run_status`` (the
-        file's status), ``seconds`` (wall time of this call), ``skip_cycles``,
+        file's status), ``seconds`` and ``cpu_seconds`` (wall and CPU time of this call:
+        of the last part only for a resumed run), ``skip_cycles``,
         ``growth_per_beat``, ``growth_trend`` and ``summary`` (:func:`summary`).
 
     Notes
@@ -188,13 +189,14 @@ def perform(task: RunTask) -> dict[str, Any]:
     or a bad setting is recorded as ``failed`` with its reason; so is an error of the
     analysis. Only an interruption (KeyboardInterrupt) leaves no record.
     """
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.thread_time()
     with _run_lock(task.catalogue, task.key):
         old = read_record(task.catalogue, task.key)
         if old is not None and old.get("skip_cycles") == task.skip_cycles:
             return old
         record = _record(task)
         record["seconds"] = round(time.perf_counter() - start, 3)
+        record["cpu_seconds"] = round(time.thread_time() - cpu, 3)
         path = record_path(task.catalogue, task.key)
         path.parent.mkdir(parents=True, exist_ok=True)
         write_atomic(path, json.dumps(record, indent=1, allow_nan=True) + "\n")

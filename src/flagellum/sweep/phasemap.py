@@ -1,0 +1,296 @@
+"""Phase maps of sweep catalogues in the thesis's style, difference maps, and their points.
+
+One marker per point, one colour per beat type (thesis fig. 4.12: planar yellow,
+rolling-planar purple, helical blue, complex red; quasi-planar orange), undetermined
+points as open grey circles, failed ones as black crosses, points not run yet as small
+dots; one panel per combination of the other varying keys (e.g. one per k). Overlays:
+the contour where the out-of-plane growth rate per beat crosses zero (the planar beat
+turns unstable) and the highlighted paths of the sweep file (``[[highlight]]``).
+
+A difference map compares two catalogues point by point: points are matched on the
+keys the two share, except a key whose values differ entirely between them (the
+compared setting, e.g. ``fluid.tensors`` or ``fluid.model``); a point whose beat types
+agree is a small marker of that colour, one that differs is a split marker (left half
+the first catalogue's type, right half the second's) with a heavy edge.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from flagellum.sweep.catalogue import read_table
+
+COLOURS = {"planar": "#f2c80f", "rolling-planar": "#7b3294", "helical": "#2c7bb6",
+           "complex": "#d7191c", "quasi-planar": "#f28e2b", "undetermined": "#bbbbbb"}
+
+
+class MapError(ValueError):
+    """A catalogue cannot be drawn as asked (no table, no such key)."""
+
+
+def _scalar(value: Any) -> Any:
+    """An axis value as one number: the d3 component of a (d1, d2, d3) vector."""
+    if isinstance(value, list) and len(value) == 3:
+        return value[2]
+    return value
+
+
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, int | float) and isinstance(b, int | float):
+        return math.isclose(a, b, rel_tol=1e-9, abs_tol=1e-12)
+    return a == b
+
+
+def _value_text(key: str, value: Any) -> str:
+    value = _scalar(value)
+    if key == "driving.k" and isinstance(value, int | float):
+        return f"k = {value / math.pi:.4g}π"
+    return f"{key.split('.', 1)[1]} = {value:g}" if isinstance(value, float) else \
+        f"{key.split('.', 1)[1]} = {value}"
+
+
+def label_of(row: dict[str, Any]) -> str:
+    """The map category of a row: its beat type, or ``failed``, ``pending``, ``running``."""
+    if row.get("status") == "done":
+        return str(row.get("beat_type") or "undetermined")
+    return str(row.get("status"))
+
+
+class Catalogue:
+    """A catalogue's table and sweep description, ready to draw.
+
+    Parameters
+    ----------
+    path : path-like
+        The catalogue directory (holding ``runs.csv``).
+
+    Raises
+    ------
+    MapError
+        If it has no readable table.
+    """
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        try:
+            self.rows, self.spec = read_table(self.path)
+        except (OSError, ValueError) as exc:
+            raise MapError(f"{self.path} is not a sweep catalogue: no readable runs.csv "
+                           f"({exc})") from None
+        keys = self.spec.get("keys") or list(self.spec.get("axes", {}))
+        self.keys = [k for k in keys if self.rows and k in self.rows[0]]
+
+    @property
+    def name(self) -> str:
+        """The catalogue directory's name."""
+        return self.path.name
+
+    def values(self, key: str) -> list[Any]:
+        """Distinct values of a key, in order of appearance."""
+        out: list[Any] = []
+        for r in self.rows:
+            v = r.get(key)
+            if not any(_same(v, o) for o in out):
+                out.append(v)
+        return out
+
+    def varying(self, exclude: Sequence[str] = ()) -> list[str]:
+        """Keys with more than one value, apart from ``exclude``."""
+        return [k for k in self.keys if k not in exclude and len(self.values(k)) > 1]
+
+    def check(self, *keys: str) -> None:
+        """Raise MapError unless every key is a column of the table."""
+        for k in keys:
+            if not self.rows or k not in self.rows[0]:
+                raise MapError(f"{self.path}: no column {k!r}; the sweep's keys are "
+                               f"{', '.join(self.keys) or 'none'}")
+
+
+def _panels(cat: Catalogue, x: str, y: str) -> list[tuple[dict[str, Any], list[dict]]]:
+    keys = cat.varying((x, y))
+    groups: list[tuple[dict[str, Any], list[dict]]] = []
+    for row in cat.rows:
+        where = {k: row.get(k) for k in keys}
+        for w, rows in groups:
+            if all(_same(w[k], where[k]) for k in keys):
+                rows.append(row)
+                break
+        else:
+            groups.append((where, [row]))
+    return groups
+
+
+def _match_keys(a: Catalogue, b: Catalogue, x: str, y: str) -> list[str]:
+    shared = [k for k in a.keys if k in b.keys and k not in (x, y)]
+    return [k for k in shared
+            if any(_same(u, v) for u in a.values(k) for v in b.values(k))]
+
+
+def points(cats: Sequence[Catalogue], x: str, y: str) -> list[dict[str, Any]]:
+    """The points of one map (one catalogue) or a difference map (two), JSON-able.
+
+    Returns
+    -------
+    list of dict
+        One catalogue: every row's varying keys, ``x``, ``y``, ``status``,
+        ``beat_type``, ``growth_per_beat``, ``growth_trend``, ``run_file`` and
+        ``reason``. Two: the first catalogue's points, each with ``label`` (of the
+        first), ``other`` (of the second, None when the second has no such point) and
+        ``agree``.
+    """
+    a = cats[0]
+    out = []
+    for where, rows in _panels(a, x, y):
+        for r in rows:
+            p = {**where, "x": _scalar(r.get(x)), "y": _scalar(r.get(y)),
+                 "status": r.get("status"), "label": label_of(r),
+                 "beat_type": r.get("beat_type"), "growth_per_beat": r.get("growth_per_beat"),
+                 "growth_trend": r.get("growth_trend"), "run_file": r.get("run_file"),
+                 "reason": r.get("reason")}
+            out.append(p)
+    if len(cats) == 2:
+        b = cats[1]
+        keys = _match_keys(a, b, x, y)
+        for p, r in zip(out, [r for _, rows in _panels(a, x, y) for r in rows], strict=True):
+            other = next((s for s in b.rows
+                          if all(_same(s.get(k), r.get(k)) for k in keys + [x, y])), None)
+            p["other"] = None if other is None else label_of(other)
+            p["agree"] = None if other is None else p["other"] == p["label"]
+    return out
+
+
+def _draw_points(ax, pts: list[dict], difference: bool) -> None:
+    for p in pts:
+        lab, other = p["label"], p.get("other")
+        if difference and other is not None and other != lab:
+            ca, cb = COLOURS.get(lab, "white"), COLOURS.get(other, "white")
+            ax.plot(p["x"], p["y"], "o", ms=12, fillstyle="left", markerfacecolor=ca,
+                    markerfacecoloralt=cb, markeredgecolor="k", markeredgewidth=1.6)
+            continue
+        size = 7 if difference else 11
+        if lab in COLOURS and lab != "undetermined":
+            ax.plot(p["x"], p["y"], "o", ms=size, color=COLOURS[lab], mec="k", mew=0.4)
+        elif lab == "undetermined":
+            ax.plot(p["x"], p["y"], "o", ms=size, mfc="none", mec="0.45", mew=1.2)
+        elif lab == "failed":
+            ax.plot(p["x"], p["y"], "x", ms=size * 0.8, color="k", mew=1.5)
+        else:  # pending, running
+            ax.plot(p["x"], p["y"], ".", ms=4, color="0.6")
+        if difference and other is None:
+            ax.plot(p["x"], p["y"], "s", ms=size + 4, mfc="none", mec="0.6", mew=0.6)
+
+
+def _growth_contour(ax, pts: list[dict]) -> None:
+    good = [p for p in pts if isinstance(p.get("growth_per_beat"), int | float)
+            and math.isfinite(p["growth_per_beat"])]
+    xs = {p["x"] for p in good}
+    ys = {p["y"] for p in good}
+    if len(good) < 4 or len(xs) < 2 or len(ys) < 2:
+        return
+    import numpy as np
+
+    g = np.array([p["growth_per_beat"] for p in good])
+    if g.min() >= 0 or g.max() <= 0:
+        return
+    cs = ax.tricontour([p["x"] for p in good], [p["y"] for p in good], g, levels=[0.0],
+                       colors="k", linestyles="--", linewidths=1.2)
+    ax.clabel(cs, fmt={0.0: "growth 0"}, fontsize=7)
+
+
+def _highlight(ax, spec: dict, where: dict[str, Any]) -> bool:
+    drawn = False
+    for i, h in enumerate(spec.get("highlight", [])):
+        if not all(k not in where or _same(_scalar(where[k]), v)
+                   for k, v in h.get("where", {}).items()):
+            continue
+        xs = [p[0] for p in h["points"]]
+        ys = [p[1] for p in h["points"]]
+        style = ["-", "-."][i % 2]
+        ax.plot(xs, ys, style, color="0.15", lw=1.0, zorder=0)
+        ax.plot(xs, ys, "s", ms=17, mfc="none", mec="0.15", mew=1.0,
+                label=h.get("label") or None)
+        drawn = True
+    return drawn
+
+
+def draw(cats: Sequence[Catalogue], output: str | Path, x: str = "driving.S",
+         y: str = "driving.A", growth: bool = False, highlight: bool = True,
+         title: str | None = None) -> Path:
+    """Draw the map of one catalogue, or the difference map of two, as an image.
+
+    Parameters
+    ----------
+    cats : sequence of Catalogue
+        One or two catalogues.
+    output : path-like
+        The image (``.png``, ``.pdf``, ``.svg``).
+    x, y : str
+        Dotted keys of the horizontal and vertical axes.
+    growth : bool
+        Draw the zero contour of the out-of-plane growth rate per beat (first catalogue).
+    highlight : bool
+        Draw the ``[[highlight]]`` paths of the first catalogue's sweep file.
+    title : str, optional
+        Figure title (default: the catalogue names).
+
+    Returns
+    -------
+    Path
+        The image written.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    for c in cats:
+        c.check(x, y)
+    pts = points(cats, x, y)
+    a = cats[0]
+    panels = _panels(a, x, y)
+    difference = len(cats) == 2
+    fig = Figure(figsize=(4.6 * len(panels) + 2.8, 4.4), layout="constrained")
+    axes = fig.subplots(1, len(panels), squeeze=False)[0]
+    i = 0
+    for ax, (where, rows) in zip(axes, panels, strict=True):
+        mine = pts[i:i + len(rows)]
+        i += len(rows)
+        _draw_points(ax, mine, difference)
+        if growth:
+            _growth_contour(ax, mine)
+        if highlight:
+            _highlight(ax, a.spec, where)
+        ax.set_xlabel(x.split(".", 1)[1] if x.startswith("driving.") else x)
+        ax.set_ylabel(y.split(".", 1)[1] if y.startswith("driving.") else y)
+        ax.set_title(", ".join(_value_text(k, v) for k, v in where.items()) or a.name,
+                     fontsize=10)
+        ax.grid(True, lw=0.3, alpha=0.5)
+    present = {p["label"] for p in pts} | {p.get("other") for p in pts}
+    handles = [Line2D([], [], ls="", marker="o", ms=8, color=c, mec="k", mew=0.4, label=lab)
+               for lab, c in COLOURS.items() if lab in present and lab != "undetermined"]
+    if "undetermined" in present:
+        handles.append(Line2D([], [], ls="", marker="o", ms=8, mfc="none", mec="0.45",
+                              label="undetermined"))
+    if "failed" in present:
+        handles.append(Line2D([], [], ls="", marker="x", ms=7, color="k", label="failed"))
+    if present & {"pending", "running"}:
+        handles.append(Line2D([], [], ls="", marker=".", color="0.6", label="not run yet"))
+    if difference:
+        handles.append(Line2D([], [], ls="", marker="o", ms=10, fillstyle="left", mfc="w",
+                              mfcalt="0.5", mec="k", mew=1.6,
+                              label=f"differ: left {a.name}, right {cats[1].name}"))
+    if growth:
+        handles.append(Line2D([], [], ls="--", color="k", label="growth rate 0 per beat"))
+    for ax in axes:
+        handles += [h for h in ax.get_legend_handles_labels()[0]
+                    if h.get_label() not in {g.get_label() for g in handles}]
+    fig.legend(handles=handles, loc="outside right center", fontsize=8, frameon=False)
+    fig.suptitle(title or (f"{a.name} vs {cats[1].name}" if difference else a.name),
+                 fontsize=11)
+    output = Path(output)
+    fig.savefig(output, dpi=120)
+    return output
