@@ -41,6 +41,8 @@ def test_bounds_when_no_linear_phase_is_seen():
         pytest.approx(np.log(1e-4)), "decays within a beat")
     assert growth_rate(np.array([1e-6, 1e-2, 1e-2, 1e-2])) == (None, "3D within a beat")
     assert growth_rate(np.array([1e-6])) == (None, "too short")
+    # beat 0 is below the window too: a ratio of two noise values is no bound on anything
+    assert growth_rate(np.array([1e-9, 1.4e-9, 1e-9, 2e-9])) == (None, "decays within a beat")
 
 
 def test_frames_after_a_blow_up_are_left_out():

@@ -81,8 +81,10 @@ def growth_rate(extent: np.ndarray) -> tuple[float | None, str]:
     trend : str
         ``"grows"`` or ``"decays"`` (a fitted rate); ``"decays within a beat"`` (below
         the window from beat 1 on: the rate is the bound ``log(e1 / e0)``, the true
-        decay is faster); ``"3D within a beat"`` (above the window from beat 1 on: no
-        linear phase, rate None); ``"too short"`` (fewer than 2 beats, rate None).
+        decay is faster; rate None when beat 0 is below the window too: a ratio of two
+        values at the noise floor bounds nothing); ``"3D within a beat"`` (above the
+        window from beat 1 on: no linear phase, rate None); ``"too short"`` (fewer than
+        2 beats, rate None).
     """
     extent = np.asarray(extent, dtype=float)
     if len(extent) < 2:
@@ -92,6 +94,8 @@ def growth_rate(extent: np.ndarray) -> tuple[float | None, str]:
     if ok.sum() < 3:
         if (extent[1:] >= WINDOW[1]).any():
             return None, "3D within a beat"
+        if extent[0] <= WINDOW[0]:  # beat 0 already at the noise floor: no bound either
+            return None, "decays within a beat"
         return float(np.log(extent[1] / extent[0])), "decays within a beat"
     # the linear phase ends where the extent first leaves the window
     idx = np.flatnonzero(ok)

@@ -183,16 +183,24 @@ def _draw_points(ax, pts: list[dict], difference: bool) -> None:
             ax.plot(p["x"], p["y"], "s", ms=size + 4, mfc="none", mec="0.6", mew=0.6)
 
 
+def _sign_of_growth(p: dict) -> float | None:
+    """The growth rate per beat, clipped to ±1; ±1 where only its sign is known."""
+    g = p.get("growth_per_beat")
+    if isinstance(g, int | float) and math.isfinite(g):
+        return max(-1.0, min(1.0, float(g)))
+    return {"decays within a beat": -1.0, "3D within a beat": 1.0}.get(p.get("growth_trend"))
+
+
 def _growth_contour(ax, pts: list[dict]) -> None:
-    good = [p for p in pts if isinstance(p.get("growth_per_beat"), int | float)
-            and math.isfinite(p["growth_per_beat"])]
-    xs = {p["x"] for p in good}
-    ys = {p["y"] for p in good}
+    good = [(p, g) for p in pts if (g := _sign_of_growth(p)) is not None]
+    xs = {p["x"] for p, _ in good}
+    ys = {p["y"] for p, _ in good}
     if len(good) < 4 or len(xs) < 2 or len(ys) < 2:
         return
     import numpy as np
 
-    g = np.array([p["growth_per_beat"] for p in good])
+    g = np.array([v for _, v in good])
+    good = [p for p, _ in good]
     if g.min() >= 0 or g.max() <= 0:
         return
     cs = ax.tricontour([p["x"] for p in good], [p["y"] for p in good], g, levels=[0.0],
