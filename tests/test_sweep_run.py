@@ -8,6 +8,7 @@ convergence in the first step).
 from __future__ import annotations
 
 import csv
+import json
 import os
 import signal
 import subprocess
@@ -139,6 +140,8 @@ def test_killed_sweep_resumes_to_the_same_table(tmp_path, reference):
     # started again (here in this process, to spare a second start-up of the workers)
     again = run_sweep(load_sweep(path), serial=True)
     assert again.executed == 4 - recorded
+    records = [json.loads(p.read_text()) for p in (cat / "runs").glob("*.json")]
+    assert any(r["resumed"] for r in records)  # the cut run was continued, not restarted
     assert table(cat) == table(reference)
 
     before = snapshot(cat / "runs")

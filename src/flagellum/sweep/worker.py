@@ -134,22 +134,22 @@ def summary(report: dict) -> dict[str, Any]:
     return out
 
 
-def _simulate(cfg, path: Path) -> str:
-    """Bring the run file at ``path`` to its end; the file's final status."""
+def _simulate(cfg, path: Path) -> tuple[str, bool]:
+    """Bring the run file at ``path`` to its end: its final status, and whether it resumed."""
     from flagellum.simulation import ResumeError, run
 
     status = _file_status(path) if path.exists() else None
     if path.exists() and status is None:  # unreadable: a file no commit ever completed
         path.unlink()
     if status is not None and status.startswith(_FINAL):
-        return status
+        return status, False
     if path.exists():
         try:
-            return run(cfg, path, resume=True).status
+            return run(cfg, path, resume=True).status, True
         except ResumeError:  # no usable checkpoint: nothing saved worth keeping
             path.unlink()
     path.parent.mkdir(parents=True, exist_ok=True)
-    return run(cfg, path).status
+    return run(cfg, path).status, False
 
 
 def _growth(cfg, path: Path) -> dict[str, Any]:
@@ -180,7 +180,8 @@ def perform(task: RunTask) -> dict[str, Any]:
         (``done`` or ``failed``), ``reason`` (why it failed, else None), ``run_file``
         (relative to the catalogue; empty when there is none), ``run_status`` (the
         file's status), ``seconds`` and ``cpu_seconds`` (wall and CPU time of this call:
-        of the last part only for a resumed run), ``skip_cycles``,
+        of the last part only for a resumed run), ``resumed`` (whether this call
+        continued an interrupted run file), ``skip_cycles``,
         ``growth_per_beat``, ``growth_trend`` and ``summary`` (:func:`summary`).
 
     Notes
@@ -210,13 +211,13 @@ def _record(task: RunTask) -> dict[str, Any]:
     record: dict[str, Any] = {"key": task.key, "status": "failed", "reason": task.error,
                               "run_file": "", "run_status": None, "seconds": None,
                               "skip_cycles": task.skip_cycles, "growth_per_beat": None,
-                              "growth_trend": None, "summary": {}}
+                              "growth_trend": None, "resumed": False, "summary": {}}
     if task.config_toml is None:
         return record
     path = run_path(task.catalogue, task.key)
     try:
         cfg = config_from_toml(task.config_toml)
-        status = _simulate(cfg, path)
+        status, record["resumed"] = _simulate(cfg, path)
     except ConfigError as exc:  # e.g. an unusable [initial] start_from
         record["reason"] = f"bad setting: {exc}"
         return record
