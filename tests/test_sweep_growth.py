@@ -30,8 +30,9 @@ def test_exponential_growth_and_decay_are_measured(rate):
 
 
 def test_the_fit_stops_where_the_extent_leaves_the_linear_window():
-    # grows by e^2 a beat from 1e-6: beyond 1e-3 after 4 beats, then saturates
-    ext = np.minimum(1e-6 * np.exp(2.0 * np.arange(10)), 5e-3)
+    # grows by e^2 a beat from 1e-6, beyond 1e-3 after 4 beats; the nonlinear beat that
+    # follows comes back inside the window: those beats are not part of the linear phase
+    ext = np.concatenate([1e-6 * np.exp(2.0 * np.arange(4)), [3e-3, 5e-4, 2e-4, 5e-4]])
     rate, trend = growth_rate(ext)
     assert trend == "grows" and rate == pytest.approx(2.0, rel=1e-9)
 

@@ -128,11 +128,14 @@ def test_killed_sweep_resumes_to_the_same_table(tmp_path, reference):
         time.sleep(0.02)
     children = _children(proc.pid)
     proc.send_signal(signal.SIGKILL)
-    proc.communicate()
-    # the workers die with the sweep (no orphan goes on writing run files)
-    gone, alive = psutil.wait_procs([psutil.Process(c) for c in children
-                                     if psutil.pid_exists(c)], timeout=10)
+    proc.wait()  # not communicate(): an orphan would hold the pipes open
+    # the workers die with the sweep: no orphan goes on writing run files
+    _, alive = psutil.wait_procs([psutil.Process(c) for c in children
+                                  if psutil.pid_exists(c)], timeout=5)
     assert not alive
+    at_kill = snapshot(cat / "runs")
+    time.sleep(1.5)
+    assert snapshot(cat / "runs") == at_kill
     assert _in_progress(cat)  # a run was cut half-way: the restart must resume it
     recorded = len(list((cat / "runs").glob("*.json")))
     assert recorded < 4

@@ -40,9 +40,11 @@ def test_product_of_axes_with_ranges_and_scalar_vectors(tmp_path):
 
 def test_range_forms_and_float_noise(tmp_path):
     s = load_sweep(sweep_file(tmp_path, '[axes]\n"driving.A" = { start = 0.1, stop = 0.5, '
-                              'step = 0.1 }\n"driving.S" = { start = 2, stop = 3, num = 3 }\n',
+                              'step = 0.1 }\n"driving.S" = { start = 2, stop = 3, num = 3 }\n'
+                              '"initial.perturbation" = { start = 0, stop = 0.3, step = 0.1 }\n',
                               base=None))
     assert s.axes["driving.A"] == [0.1, 0.2, 0.3, 0.4, 0.5]
+    assert s.axes["initial.perturbation"] == [0.0, 0.1, 0.2, 0.3]  # 0.3 / 0.1 < 3 in floats
     assert s.axes["driving.S"] == [2.0, 2.5, 3.0]
     assert s.catalogue == tmp_path / "s"  # default: the sweep file's name
 

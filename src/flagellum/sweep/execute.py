@@ -7,7 +7,8 @@ Three backends run the same :func:`~flagellum.sweep.worker.perform` on the same 
 * ``local`` -- one worker process per core (``spawn``ed, each running one run at a
   time); a worker that dies (killed, out of memory) is replaced and its run redone from
   its file, up to :data:`MAX_ATTEMPTS` times; the workers die with this process
-  (``PR_SET_PDEATHSIG`` on Linux), so a killed sweep leaves no orphan writing files;
+  (``PR_SET_PDEATHSIG`` on Linux, a watchdog thread as well), so a killed sweep leaves no
+  orphan writing files;
 * ``dask`` -- tasks on a running ``distributed`` scheduler (``--scheduler ADDRESS``,
   e.g. a ``dask-jobqueue`` SLURM or PBS cluster, or a ``LocalCluster``); Dask replaces
   a dead worker and reruns its task itself (``distributed.scheduler.allowed-failures``).
@@ -57,14 +58,28 @@ def run_serial(tasks: list[RunTask], started: Started, finished: Finished) -> No
 
 
 def _die_with_parent() -> None:
-    """Worker initializer: be killed when the sweep process dies (Linux), ignore nothing."""
+    """Worker initializer: end this worker when the sweep process dies.
+
+    On Linux the kernel kills it at once (``PR_SET_PDEATHSIG``); elsewhere, and as a
+    fallback, a watchdog thread ends it within a second of its parent's death (an
+    orphaned pool worker would otherwise wait forever on its task queue).
+    """
+    import threading
+    import time
+
+    parent = os.getppid()
     with contextlib.suppress(OSError, AttributeError):
         import ctypes
 
         libc = ctypes.CDLL(None, use_errno=True)
         libc.prctl(1, int(signal.SIGKILL))  # PR_SET_PDEATHSIG = 1
-    if os.getppid() == 1:  # the sweep died before the line above
+
+    def _watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(1.0)
         os._exit(1)
+
+    threading.Thread(target=_watch, name="die-with-sweep", daemon=True).start()
 
 
 def run_local(tasks: list[RunTask], workers: int, started: Started,
