@@ -33,11 +33,11 @@ def floor_us() -> float:
 
 
 def report(catalogue: Path, wall: float | None, floors: list[float], points: int,
-           cores: int) -> dict:
+           cores: int, exclude: tuple[str, ...] = ()) -> dict:
     """Per-point statistics of a catalogue and the projected cost of ``points`` points."""
     recs = [json.loads(p.read_text()) for p in sorted((catalogue / "runs").glob("*.json"))]
     whole = [r for r in recs if r.get("cpu_seconds") is not None and r["status"] == "done"
-             and not r.get("resumed")]
+             and not r.get("resumed") and r["key"] not in exclude]
     cpu = [r["cpu_seconds"] for r in whole]
     wall_pt = [r["seconds"] for r in whole]
     floor = statistics.median(floors)
@@ -46,6 +46,7 @@ def report(catalogue: Path, wall: float | None, floors: list[float], points: int
         "machine": f"{os.cpu_count()} cores; load average at the end "
                    f"{os.getloadavg()[0]:.1f}",
         "catalogue": str(catalogue), "records": len(recs), "points_timed": len(cpu),
+        "excluded": list(exclude),
         "sweep_wall_seconds": wall,
         "cpu_seconds_per_point": {"mean": statistics.mean(cpu), "median": statistics.median(cpu),
                                   "min": min(cpu), "max": max(cpu)} if cpu else None,
@@ -66,6 +67,9 @@ def main() -> None:
     p.add_argument("--workers", type=int, default=os.cpu_count())
     p.add_argument("--wall-seconds", type=float, help="the sweep's wall time, for --report")
     p.add_argument("--points", type=int, default=418)
+    p.add_argument("--name", help="key of the result in the JSON (default: the catalogue's name)")
+    p.add_argument("--exclude", nargs="*", default=[],
+                   help="run keys left out of the statistics (e.g. resumed runs)")
     args = p.parse_args()
     floors = [floor_us()]
     if args.report is not None:
@@ -83,9 +87,9 @@ def main() -> None:
         wall = time.perf_counter() - t0
         catalogue = sweep.catalogue
     floors.append(floor_us())
-    out = report(catalogue, wall, floors, args.points, args.workers)
+    out = report(catalogue, wall, floors, args.points, args.workers, tuple(args.exclude))
     results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
-    results[catalogue.name] = out
+    results[args.name or catalogue.name] = out
     RESULTS.write_text(json.dumps(results, indent=1) + "\n")
     print(json.dumps(out, indent=1))
 

@@ -224,6 +224,16 @@ def _highlight(ax, spec: dict, where: dict[str, Any]) -> bool:
     return drawn
 
 
+def _pad_limits(ax, pts: list[dict], pad: float = 0.07) -> None:
+    """Axis limits around the points with a margin (a contour's sticky edges would clip)."""
+    for coord, setter in (("x", ax.set_xlim), ("y", ax.set_ylim)):
+        vals = [p[coord] for p in pts if isinstance(p[coord], int | float)]
+        if vals:
+            lo, hi = min(vals), max(vals)
+            d = (hi - lo) * pad or 0.5
+            setter(lo - d, hi + d)
+
+
 def draw(cats: Sequence[Catalogue], output: str | Path, x: str = "driving.S",
          y: str = "driving.A", growth: bool = False, highlight: bool = True,
          title: str | None = None) -> Path:
@@ -277,6 +287,7 @@ def draw(cats: Sequence[Catalogue], output: str | Path, x: str = "driving.S",
         ax.set_title(", ".join(_value_text(k, v) for k, v in where.items()) or a.name,
                      fontsize=10)
         ax.grid(True, lw=0.3, alpha=0.5)
+        _pad_limits(ax, mine)
     present = {p["label"] for p in pts} | {p.get("other") for p in pts}
     handles = [Line2D([], [], ls="", marker="o", ms=8, color=c, mec="k", mew=0.4, label=lab)
                for lab, c in COLOURS.items() if lab in present and lab != "undetermined"]
