@@ -17,7 +17,9 @@ import time
 from pathlib import Path
 
 import pytest
+from typer.testing import CliRunner
 
+from flagellum.cli import app
 from flagellum.sweep import load_sweep, run_sweep
 from flagellum.sweep.worker import _file_status
 
@@ -162,7 +164,13 @@ def test_one_process_all_cores_and_dask_give_the_same_table(tmp_path, reference)
     with LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
                       dashboard_address=None) as cluster, Client(cluster) as client:
         dask = run_sweep(load_sweep(write_sweep(tmp_path / "dask")), scheduler=client)
+        # and from the command line, given the scheduler's address
+        res = CliRunner().invoke(app, ["sweep", str(write_sweep(tmp_path / "cli")), "-q",
+                                       "--scheduler", cluster.scheduler_address, "--json"])
     assert dask.executed == 4
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["executed"] == 4
+    assert table(tmp_path / "cli" / "cat") == table(reference)
     assert table(tmp_path / "local" / "cat") == table(reference)
     assert table(tmp_path / "dask" / "cat") == table(reference)
 

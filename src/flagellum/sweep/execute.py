@@ -13,8 +13,9 @@ Three backends run the same :func:`~flagellum.sweep.worker.perform` on the same 
   e.g. a ``dask-jobqueue`` SLURM or PBS cluster, or a ``LocalCluster``); Dask replaces
   a dead worker and reruns its task itself (``distributed.scheduler.allowed-failures``).
 
-Each backend calls ``started(key)`` when a run is handed to a worker and
-``finished(key, record, kept)`` when it ends (``kept``: the record is on disk; False
+Each backend calls ``started(key)`` when a run is handed to a worker (Dask: ``running``
+with the set of runs its workers are processing) and ``finished(key, record, kept)``
+when it ends (``kept``: the record is on disk; False
 for a run given up after its worker died too often, which the next invocation retries).
 """
 
@@ -31,6 +32,8 @@ from flagellum.sweep.worker import RunTask, perform
 
 #: times a run is handed to a fresh worker after its worker died, before giving up
 MAX_ATTEMPTS = 3
+#: Dask task keys are this and the run key
+_PREFIX = "flagellum-run-"
 
 Started = Callable[[str], None]
 Finished = Callable[[str, dict, bool], None]
@@ -99,13 +102,14 @@ def run_local(tasks: list[RunTask], workers: int, started: Started,
     queue = deque(tasks)
     attempts: Counter[str] = Counter()
     while queue:
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(queue)), mp_context=ctx,
+        size = min(workers, len(queue))
+        pool = ProcessPoolExecutor(max_workers=size, mp_context=ctx,
                                    initializer=_die_with_parent)
         in_flight: dict[Any, RunTask] = {}
         broken = False
         try:
             while (queue and not broken) or in_flight:
-                while queue and not broken and len(in_flight) < workers:
+                while queue and not broken and len(in_flight) < size:
                     task = queue.popleft()
                     in_flight[pool.submit(perform, task)] = task
                     started(task.key)
@@ -134,8 +138,8 @@ def run_local(tasks: list[RunTask], workers: int, started: Started,
         pool.shutdown(wait=True)
 
 
-def run_dask(tasks: list[RunTask], scheduler: Any, started: Started, finished: Finished,
-             capacity: Callable[[int], None] | None = None) -> None:
+def run_dask(tasks: list[RunTask], scheduler: Any, running: Callable[[set[str]], None],
+             finished: Finished) -> None:
     """Run the tasks through a Dask ``distributed`` scheduler.
 
     Parameters
@@ -143,9 +147,10 @@ def run_dask(tasks: list[RunTask], scheduler: Any, started: Started, finished: F
     scheduler : str or distributed.Client or cluster
         The scheduler's address (``tcp://host:8786``), a client, or a cluster object
         (``LocalCluster``, ``SLURMCluster`` ...).
-    capacity : callable, optional
-        Called with the cluster's number of worker threads (the runs that can be in
-        progress at once) at the start and after each run, as workers come and go.
+    running : callable
+        Called with the keys of the runs that Dask's workers are processing now, after
+        the submission and after each run (instead of ``started``: a submitted task may
+        wait in the scheduler's queue).
     """
     from distributed import Client, as_completed
     from distributed.scheduler import KilledWorker
@@ -155,18 +160,16 @@ def run_dask(tasks: list[RunTask], scheduler: Any, started: Started, finished: F
     else:
         client, own = Client(scheduler), True
     try:
-        futures = []
-        for task in tasks:
-            futures.append((client.submit(perform, task, key=f"flagellum-run-{task.key}",
-                                          pure=False), task))
-            started(task.key)
+        futures = [(client.submit(perform, task, key=_PREFIX + task.key, pure=False), task)
+                   for task in tasks]
         by_key = {fut.key: task for fut, task in futures}
 
-        def _capacity() -> None:
-            if capacity is not None:
-                capacity(sum(client.nthreads().values()))
+        def _running() -> None:
+            with contextlib.suppress(Exception):  # a display only: never stop the sweep
+                keys = {k for ks in client.processing().values() for k in ks}
+                running({str(k)[len(_PREFIX):] for k in keys if str(k).startswith(_PREFIX)})
 
-        _capacity()
+        _running()
         for fut in as_completed([f for f, _ in futures]):
             task = by_key[fut.key]
             try:
@@ -180,7 +183,7 @@ def run_dask(tasks: list[RunTask], scheduler: Any, started: Started, finished: F
             else:
                 finished(task.key, record, True)
             fut.release()
-            _capacity()
+            _running()
     finally:
         if own:
             client.close()

@@ -39,7 +39,6 @@ class SweepProgress:
         self.done = done
         self.failed = failed
         self.running: set[str] = set()
-        self.capacity: int | None = None
         self.finished_here = 0
         self.started_at = time.monotonic()
         self.stream = stream or sys.stderr
@@ -50,9 +49,8 @@ class SweepProgress:
     # -- state ---------------------------------------------------------------
     @property
     def n_running(self) -> int:
-        """Runs in progress (at most the workers' capacity, when known)."""
-        n = len(self.running)
-        return n if self.capacity is None else min(n, self.capacity)
+        """Runs in progress."""
+        return len(self.running)
 
     @property
     def pending(self) -> int:
@@ -78,6 +76,12 @@ class SweepProgress:
         """A run was handed to a worker."""
         with self._lock:
             self.running.add(key)
+        self._refresh()
+
+    def running_now(self, keys: set[str]) -> None:
+        """The runs in progress now are ``keys`` (what a Dask scheduler reports)."""
+        with self._lock:
+            self.running = set(keys)
         self._refresh()
 
     def finished(self, key: str, record: dict, label: str) -> None:

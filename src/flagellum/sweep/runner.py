@@ -134,8 +134,8 @@ def run_sweep(sweep: Sweep, *, workers: int | None = None, serial: bool = False,
         progress.finished(key, record, labels.get(key, key))
         write_table(sweep, build_table(sweep, points, progress.running, given_up))
 
-    def capacity(n: int) -> None:
-        progress.capacity = n
+    def running(keys: set[str]) -> None:
+        progress.running_now(keys)
 
     invalid = [t for t in tasks if t.config_toml is None]  # recorded here, no worker needed
     tasks = [t for t in tasks if t.config_toml is not None]
@@ -146,7 +146,7 @@ def run_sweep(sweep: Sweep, *, workers: int | None = None, serial: bool = False,
             if not tasks:
                 pass
             elif scheduler is not None:
-                run_dask(tasks, scheduler, started, finished, capacity)
+                run_dask(tasks, scheduler, running, finished)
             elif serial:
                 run_serial(tasks, started, finished)
             else:
