@@ -191,21 +191,23 @@ def _sign_of_growth(p: dict) -> float | None:
     return {"decays within a beat": -1.0, "3D within a beat": 1.0}.get(p.get("growth_trend"))
 
 
-def _growth_contour(ax, pts: list[dict]) -> None:
+def _growth_contour(ax, pts: list[dict]) -> bool:
+    """Draw the zero contour of the growth rate; whether there was one to draw."""
     good = [(p, g) for p in pts if (g := _sign_of_growth(p)) is not None]
     xs = {p["x"] for p, _ in good}
     ys = {p["y"] for p, _ in good}
     if len(good) < 4 or len(xs) < 2 or len(ys) < 2:
-        return
+        return False
     import numpy as np
 
     g = np.array([v for _, v in good])
     good = [p for p, _ in good]
     if g.min() >= 0 or g.max() <= 0:
-        return
+        return False
     cs = ax.tricontour([p["x"] for p in good], [p["y"] for p in good], g, levels=[0.0],
                        colors="k", linestyles="--", linewidths=1.2)
     ax.clabel(cs, fmt={0.0: "growth 0"}, fontsize=7)
+    return True
 
 
 def _highlight(ax, spec: dict, where: dict[str, Any]) -> bool:
@@ -274,12 +276,13 @@ def draw(cats: Sequence[Catalogue], output: str | Path, x: str = "driving.S",
     fig = Figure(figsize=(4.6 * len(panels) + 2.8, 4.4), layout="constrained")
     axes = fig.subplots(1, len(panels), squeeze=False)[0]
     i = 0
+    contoured = False
     for ax, (where, rows) in zip(axes, panels, strict=True):
         mine = pts[i:i + len(rows)]
         i += len(rows)
         _draw_points(ax, mine, difference)
         if growth:
-            _growth_contour(ax, mine)
+            contoured |= _growth_contour(ax, mine)
         if highlight:
             _highlight(ax, a.spec, where)
         ax.set_xlabel(x.split(".", 1)[1] if x.startswith("driving.") else x)
@@ -302,7 +305,7 @@ def draw(cats: Sequence[Catalogue], output: str | Path, x: str = "driving.S",
         handles.append(Line2D([], [], ls="", marker="o", ms=10, fillstyle="left", mfc="w",
                               mfcalt="0.5", mec="k", mew=1.6,
                               label=f"differ: left {a.name}, right {cats[1].name}"))
-    if growth:
+    if contoured:
         handles.append(Line2D([], [], ls="--", color="k", label="growth rate 0 per beat"))
     for ax in axes:
         handles += [h for h in ax.get_legend_handles_labels()[0]
