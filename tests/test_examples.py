@@ -15,7 +15,9 @@ from flagellum.config import load_config
 
 EXAMPLES = Path(flagellum.__file__).parent / "examples"
 ROOT = Path(__file__).resolve().parents[1]
-CONFIGS = sorted(EXAMPLES.rglob("*.toml"))
+SWEEPS = EXAMPLES / "sweeps"
+CONFIGS = sorted(p for p in EXAMPLES.rglob("*.toml") if SWEEPS not in p.parents)
+SWEEP_FILES = sorted(p for p in SWEEPS.glob("*.toml") if p.name != "base-map.toml")
 
 
 def test_examples_live_in_the_package_and_the_repository_links_to_them():
@@ -45,6 +47,22 @@ def test_every_example_configuration_loads_and_states_what_and_how_long(path):
                      if line.startswith("#"))
     assert "thesis" in header.lower() or "illustration" in header.lower()
     assert " s " in header or " s of CPU" in header  # its run time
+
+
+@pytest.mark.parametrize("path", SWEEP_FILES, ids=[p.name for p in SWEEP_FILES])
+def test_every_example_sweep_loads_and_states_what_it_maps(path):
+    from flagellum.sweep.spec import load_sweep
+
+    sweep = load_sweep(path)
+    assert sweep.description and (sweep.axes or sweep.explicit)
+    header = "".join(line for line in path.read_text().splitlines(keepends=True)
+                     if line.startswith("#"))
+    assert any(w in header.lower() for w in ("thesis", "benchmarks/", "illustration"))
+    assert "flagellum sweep" in header  # how to run it
+
+
+def test_the_sweeps_base_configuration_loads():
+    load_config(SWEEPS / "base-map.toml")
 
 
 @pytest.mark.slow
