@@ -1,4 +1,11 @@
-"""Shared fixtures: where the team's reference data live."""
+"""Shared fixtures: the oracle's reference data, kept in the repository.
+
+The small trajectories of the authors' solver (``free_*``, ``wall_*``) and the
+independent mobility matrices (``mobility_*``) are copied from the team's
+``shared/reference`` into ``tests/data/`` (see its README), so every clone runs
+the oracle. A missing file is a failure, never a skip: a suite that skips its
+oracle reports green on wrong physics.
+"""
 
 from __future__ import annotations
 
@@ -6,12 +13,38 @@ from pathlib import Path
 
 import pytest
 
-REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
+DATA = Path(__file__).resolve().parent / "data"
+
+#: The reference files the default suite needs (all under ``tests/data``).
+REFERENCE_FILES = (
+    "free_rft_S9_A15_k4pi.npz",
+    "free_rft_S9_A15_k4pi_tight.npz",
+    "free_rpy_S9_A15_k4pi.npz",
+    "free_rpy_S9_A15_k4pi_tight.npz",
+    "wall_rpy_S9_A12_k4pi_h03.npz",
+    "wall_rpy_S9_A12_k4pi_h03_tight.npz",
+    "mobility_free_bent12.npz",
+    "mobility_free_chain10.npz",
+    "mobility_free_helix20.npz",
+    "mobility_wall_chain10_h2a.npz",
+    "mobility_wall_chain10_h40a.npz",
+    "mobility_wall_chain10_h5a.npz",
+    "mobility_wall_helix20.npz",
+)
+
+
+def reference_file(name: str) -> Path:
+    """Path of a reference file in ``tests/data``; fails the test when it is missing."""
+    path = DATA / name
+    if not path.is_file():
+        pytest.fail(f"oracle data missing: {path} (the repository ships it; restore it "
+                    f"from shared/reference/{name})", pytrace=False)
+    return path
 
 
 @pytest.fixture(scope="session")
 def reference_dir() -> Path:
-    """``../shared/reference`` beside the repository (skips when absent)."""
-    if not REFERENCE.is_dir():
-        pytest.skip(f"reference data not found at {REFERENCE}")
-    return REFERENCE
+    """``tests/data``, checked to hold every file of :data:`REFERENCE_FILES` (else fail)."""
+    for name in REFERENCE_FILES:
+        reference_file(name)
+    return DATA

@@ -10,6 +10,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from conftest import reference_file
 from flagellum.hydro import (
     RFT,
     RPY,
@@ -20,7 +21,6 @@ from flagellum.hydro import (
     rft_mobility_matrix,
 )
 
-REFERENCE = Path(__file__).resolve().parents[1].parent / "shared" / "reference"
 MOBILITY_CASES = [
     "mobility_free_bent12",
     "mobility_free_chain10",
@@ -34,18 +34,13 @@ PI = math.pi
 
 
 @pytest.fixture(scope="module")
-def hydro_reference() -> Path:
-    """The read-only reference data beside the repository (skip when absent)."""
-    if not REFERENCE.is_dir():
-        pytest.skip(f"reference mobility matrices not found at {REFERENCE}")
-    return REFERENCE
+def hydro_reference(reference_dir: Path) -> Path:
+    """The independent mobility matrices in ``tests/data`` (missing: the test fails)."""
+    return reference_dir
 
 
 def load_case(directory: Path, name: str) -> dict:
-    path = directory / f"{name}.npz"
-    if not path.is_file():
-        pytest.skip(f"{path} not found")
-    with np.load(path) as d:
+    with np.load(reference_file(f"{name}.npz")) as d:
         return {k: d[k] for k in d.files}
 
 
@@ -187,6 +182,97 @@ def test_overlapping_free_space_stays_positive_definite(p) -> None:
     m = mobility_matrix(np.array(p), 1.0, 1.0)
     assert np.array_equal(m, m.T)
     np.linalg.cholesky(scaled(m) + 1e-12 * np.eye(m.shape[0]))
+
+
+# ---------------------------------------------------------------------------
+# Couplings and reciprocity from independent evaluations
+# (m == m.T alone cannot fail: the assembly writes the (j, i) blocks as transposes
+# of the (i, j) ones, and a sign flip of both couplings keeps m symmetric and
+# positive definite.)
+# ---------------------------------------------------------------------------
+
+
+def random_pair(rng: np.random.Generator, wall: bool) -> np.ndarray:
+    """Two unit spheres 2.5-6 radii apart, both at least 1.5 radii above z = 0."""
+    p = np.zeros((2, 3))
+    p[0] = rng.normal(size=3) * 2 + [0.0, 0.0, 6.0]
+    d = rng.normal(size=3)
+    p[1] = p[0] + d / np.linalg.norm(d) * rng.uniform(2.5, 6.0)
+    if wall:
+        p[:, 2] += 1.5 - min(p[:, 2].min(), 1.5)
+    return p
+
+
+def half_curl(field, x: np.ndarray, h: float = 1e-4) -> np.ndarray:
+    """``(1/2) ∇ × field`` at ``x`` by central differences."""
+    jac = np.empty((3, 3))
+    for k in range(3):
+        dx = np.zeros(3)
+        dx[k] = h
+        jac[:, k] = (field(x + dx) - field(x - dx)) / (2 * h)
+    return 0.5 * np.array([jac[2, 1] - jac[1, 2], jac[0, 2] - jac[2, 0], jac[1, 0] - jac[0, 1]])
+
+
+@pytest.mark.parametrize("wall", [False, True])
+@pytest.mark.parametrize("source", ["t", "r"])
+def test_rotation_is_half_the_vorticity_of_the_flow(wall: bool, source: str) -> None:
+    """Sphere i turns at half the vorticity of the flow sphere j's force (or torque)
+    makes at i: ``M^r?_ij = (1/2) ∇_i × M^t?_ij``, in free space and above the wall.
+    The translation block alone fixes the rotation-from-force and rotation-from-torque
+    couplings, sign included."""
+    rng = np.random.default_rng(5 + wall)
+    for _ in range(3):
+        p = random_pair(rng, wall)
+        load = rng.normal(size=3)
+
+        def velocity_at(x, p=p, load=load):
+            q = p.copy()
+            q[0] = x
+            return block(mobility_matrix(q, 1.0, 1.0, wall=wall), 0, 1, "t", source) @ load
+
+        omega = block(mobility_matrix(p, 1.0, 1.0, wall=wall), 0, 1, "r", source) @ load
+        np.testing.assert_allclose(half_curl(velocity_at, p[0]), omega,
+                                   atol=1e-7 * np.abs(omega).max())
+
+
+@pytest.mark.parametrize("wall", [False, True])
+def test_lorentz_reciprocity_from_swapped_calls(wall: bool) -> None:
+    """``M^ab_ij = (M^ba_ji)^T`` with each side computed as the receiver-first block of
+    its own call (sphere i first, then sphere j first), so no block is the transpose
+    the assembly wrote. The 2-sphere blocks are also those of a longer chain."""
+    rng = np.random.default_rng(11 + wall)
+    chain = np.cumsum(rng.normal(size=(6, 3)), axis=0) * 1.5
+    chain[:, 2] += 2.0 - chain[:, 2].min()
+    big = mobility_matrix(chain, 1.0, 1.0, wall=wall)
+    for i, j in [(0, 3), (2, 5), (4, 1)]:
+        ij = mobility_matrix(chain[[i, j]], 1.0, 1.0, wall=wall)
+        ji = mobility_matrix(chain[[j, i]], 1.0, 1.0, wall=wall)
+        scale = np.abs(ij).max()
+        for rows, cols in [("t", "t"), ("r", "r"), ("t", "r"), ("r", "t")]:
+            np.testing.assert_allclose(block(ij, 0, 1, rows, cols),
+                                       block(ji, 0, 1, cols, rows).T, atol=1e-13 * scale)
+            if not wall:  # free space is pairwise additive
+                np.testing.assert_allclose(block(big, i, j, rows, cols),
+                                           block(ij, 0, 1, rows, cols), atol=1e-13 * scale)
+    if wall:  # above a wall too, apart from the self terms of each sphere's own height
+        ij = mobility_matrix(chain[[0, 3]], 1.0, 1.0, wall=True)
+        np.testing.assert_allclose(block(big, 0, 3, "r", "t"), block(ij, 0, 1, "r", "t"),
+                                   atol=1e-13 * np.abs(big).max())
+
+
+def test_reciprocal_theorem_on_random_loads() -> None:
+    """Two loadings of the same chain do equal work on each other's motion,
+    ``(F2,T2)·(U1,Ω1) = (F1,T1)·(U2,Ω2)``, for the correct tensors only (above a wall
+    the authors' couplings break it by orders of magnitude)."""
+    rng = np.random.default_rng(2)
+    p = np.cumsum(rng.normal(size=(8, 3)), axis=0) * 2.5
+    p[:, 2] += 1.5 - p[:, 2].min()
+    for tensors, holds in [("swan-brady", True), ("authors", False)]:
+        m = mobility_matrix(p, 1.0, 1.0, wall=True, tensors=tensors)
+        ft1, ft2 = rng.normal(size=(2, m.shape[0]))
+        lhs, rhs = ft2 @ (m @ ft1), ft1 @ (m @ ft2)
+        scale = np.abs(ft1) @ np.abs(m) @ np.abs(ft2)
+        assert (abs(lhs - rhs) < 1e-12 * scale) == holds, (tensors, lhs, rhs)
 
 
 # ---------------------------------------------------------------------------
@@ -385,13 +471,17 @@ def test_interface_objects() -> None:
         "rpy", radius=0.01, viscosity=1.0, spacing=0.02, length=0.08, wall=True
     )
     assert isinstance(rpy, RPY) and isinstance(rpy, Hydrodynamics)
-    first = rpy.mobility(p, t)
+    first = rpy.mobility(p, t).copy()
     np.testing.assert_array_equal(first, mobility_matrix(p, 0.01, 1.0, wall=True))
-    assert rpy.mobility(p + 0.01, t) is first  # reused buffer
-    np.testing.assert_allclose(
-        rpy.velocities(p, t, ft), mobility_matrix(p, 0.01, 1.0, wall=True) @ ft
-    )
-    assert rpy.mobility(p[:2], t[:2]).shape == (12, 12)
+    # the class reuses its buffer: a second, different configuration must overwrite all
+    # of it (the self blocks too), a smaller one must not see stale entries
+    moved = p * 1.3 + [0.0, 0.0, 0.2]
+    np.testing.assert_array_equal(rpy.mobility(moved, t),
+                                  mobility_matrix(moved, 0.01, 1.0, wall=True))
+    np.testing.assert_array_equal(rpy.mobility(p[:2], t[:2]),
+                                  mobility_matrix(p[:2], 0.01, 1.0, wall=True))
+    np.testing.assert_array_equal(rpy.mobility(p, t), first)
+    np.testing.assert_allclose(rpy.velocities(p, t, ft), first @ ft, rtol=1e-12)
     authors = make_hydrodynamics(
         "rpy",
         radius=0.01,
