@@ -8,6 +8,9 @@ import xarray as xr
 
 from flagellum import SimulationConfig, run, simulate
 from flagellum.config import config_from_dict
+from flagellum.solver.control import AdaptiveSteps
+from flagellum.solver.residual import StepCoefficients
+from flagellum.solver.stepper import RodState
 
 
 def small(time: dict, output: dict | None = None) -> SimulationConfig:
@@ -38,24 +41,66 @@ def test_convergence_order(driving_time, order):
     assert measured == pytest.approx(order, abs=0.35), (e1, e2)
 
 
+def _exact(t: float) -> np.ndarray:
+    """A smooth (N = 4, 3) trajectory with nonzero third derivatives."""
+    w = np.arange(1.0, 13.0).reshape(4, 3)
+    return np.sin(w * t + 0.3 * w)
+
+
+def _exact_rate(t: float) -> np.ndarray:
+    w = np.arange(1.0, 13.0).reshape(4, 3)
+    return w * np.cos(w * t + 0.3 * w)
+
+
+@pytest.mark.parametrize("ratio", [0.2, 0.5, 1.0, 2.0])
+@pytest.mark.parametrize("previous_ratio", [1.0, 2.0])
+def test_error_estimate_is_the_true_local_error(ratio, previous_ratio):
+    """Milne's estimate of the controller against the true local error of the stepper's
+    variable-step BDF2 (its own coefficients, exact history, y' = f(t)): within 10 % at
+    step ratios h/h' = 0.2 … 2 (the equal-step 2/11 reads 0.79 at 2, 2.5 at 0.2)."""
+    t, h1 = 0.4, 2e-3
+    h2 = h1 / previous_ratio
+    h = ratio * h1
+    coef = StepCoefficients.bdf2(h, h1)
+    corrector = (coef.a1 * _exact(t) + coef.a2 * _exact(t - h1)
+                 + coef.beta * h * _exact_rate(t + h))
+    true_error = np.abs(corrector - _exact(t + h)).max()
+    zeros = np.zeros((4, 3))
+    before = RodState(time=t, step=2, positions=_exact(t), quaternions=np.zeros((4, 4)),
+                      previous_positions=_exact(t - h1),
+                      earlier_positions=_exact(t - h1 - h2), increments=zeros,
+                      previous_increments=zeros, constraint_forces=zeros[:3],
+                      previous_constraint_forces=zeros[:3], last_step=h1, previous_step=h2)
+    after = RodState(**{**before.__dict__, "time": t + h, "positions": corrector})
+    control = AdaptiveSteps(first_step=h, frame_interval=1.0, end_time=1.0, tolerance=1.0)
+    assert control.error(before, after) / true_error == pytest.approx(1.0, abs=0.1)
+
+
 def test_adaptive_lands_on_frames_and_meets_tolerance():
     tol = 1e-4
+    # a small first step: the first two steps have no error estimate
     cfg = small({"adaptive": True, "error_tolerance": tol, "beat_cycles": 1,
-                 "driving_time": "end", "steps_per_beat": 50}, {"per_beat": 8})
+                 "driving_time": "end", "steps_per_beat": 2000}, {"per_beat": 8})
     ds = simulate(cfg)
     np.testing.assert_allclose(ds.time.values, np.arange(9) * cfg.beat_period / 8,
                                rtol=1e-13, atol=0)
     fine = simulate(small({"steps_per_beat": 640, "beat_cycles": 1, "driving_time": "end"},
                           {"per_beat": 8}))
-    # the global error stays within a few hundred local tolerances over a beat
-    err = np.abs(ds.position.values - fine.position.values).max() / cfg.length
-    assert err < 300 * tol
+    # the global error over a beat stays within 15 local tolerances (8.3 measured, 63
+    # steps); fixed runs without error control miss that bound: 10 steps a beat by 6.5x,
+    # 40 steps by 1.2x
+    bound = 15 * tol * cfg.length
+    err = np.abs(ds.position.values - fine.position.values).max()
+    assert err < bound, err / tol
+    coarse = simulate(small({"steps_per_beat": 40, "beat_cycles": 1, "driving_time": "end"},
+                            {"per_beat": 8}))
+    assert np.abs(coarse.position.values - fine.position.values).max() > bound
     # a tighter tolerance takes more steps and is more accurate
     tight = simulate(config_from_dict({**cfg.to_dict(), "time": {
         **cfg.to_dict()["time"], "error_tolerance": tol / 10}}))
     assert tight.step.values[-1] > ds.step.values[-1]
-    err_tight = np.abs(tight.position.values - fine.position.values).max() / cfg.length
-    assert err_tight < err
+    err_tight = np.abs(tight.position.values - fine.position.values).max()
+    assert err_tight < err / 2
 
 
 def test_adaptive_resume_matches(tmp_path):

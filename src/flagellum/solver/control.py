@@ -10,8 +10,9 @@ which one it has:
   fewest equal steps no larger than the requested step.
 * :class:`AdaptiveSteps`: steps chosen by a local error estimate. The BDF2
   corrector is compared with the quadratic extrapolation (predictor) of the last
-  three states; for BDF2 the local truncation error is ``(2/11)(y_c − y_p)``
-  (Milne's device). A step whose estimated error of any segment position
+  three states (Milne's device): the local truncation error is ``C (y_c − y_p)``
+  with the variable-step constant ``C`` of :func:`bdf2_error_constant` (``2/11``
+  at equal steps only). A step whose estimated error of any segment position
   exceeds ``error_tolerance · L`` is rejected and retried shorter; the next step
   is scaled by ``0.9 (1/E)^{1/3}`` within ``[0.2, 2]`` (2 keeps the
   variable-step BDF2 zero-stable), and shrunk when Broyden needed many
@@ -29,8 +30,39 @@ import numpy as np
 
 from flagellum.solver.stepper import RodState, StepReport
 
-#: Milne constant of BDF2 with a quadratic predictor.
+#: Milne constant of BDF2 with a quadratic predictor, equal steps only (h = h' = h'').
 MILNE_BDF2 = 2.0 / 11.0
+
+
+def bdf2_error_constant(step: float, last_step: float, previous_step: float) -> float:
+    """Milne constant ``C`` of the variable-step BDF2 with a quadratic predictor.
+
+    The step ``h`` follows the steps ``h'`` and ``h''`` (newest first). The
+    corrector (variable-step BDF2, step ratio ``ρ = h/h'``) has the local error
+    ``y_c − y(t+h) ≈ c h³ y⁽³⁾`` with ``c = (1+ρ)²/(6ρ(1+2ρ))``; the quadratic
+    extrapolation of the last three states has ``y(t+h) − y_p ≈ P h³ y⁽³⁾`` with
+    ``P = (h+h')(h+h'+h'')/(6h²)``. So ``y_c − y_p ≈ (c + P) h³ y⁽³⁾`` and
+
+        LTE = y_c − y(t+h) ≈ C (y_c − y_p),   C = c / (c + P).
+
+    ``C = 2/11`` at equal steps; that equal-step value reads 0.79 of the true
+    error right after the step doubles and 2.5 times it at a ratio of 0.2.
+
+    Parameters
+    ----------
+    step, last_step, previous_step : float
+        ``h``, ``h'``, ``h''`` (time), all positive.
+
+    Returns
+    -------
+    float
+        ``C`` (dimensionless), between 0 and 1.
+    """
+    h, h1, h2 = float(step), float(last_step), float(previous_step)
+    rho = h / h1
+    c = (1.0 + rho) ** 2 / (6.0 * rho * (1.0 + 2.0 * rho))
+    p = (h + h1) * (h + h1 + h2) / (6.0 * h * h)
+    return c / (c + p)
 
 
 @dataclass(frozen=True)
@@ -184,7 +216,8 @@ class AdaptiveSteps:
         l2 = (x - t0) * (x - t1) / ((t2 - t0) * (t2 - t1))
         predicted = (l0 * before.positions + l1 * before.previous_positions
                      + l2 * before.earlier_positions)
-        return MILNE_BDF2 * float(np.max(np.abs(after.positions - predicted)))
+        constant = bdf2_error_constant(h, before.last_step, before.previous_step)
+        return constant * float(np.max(np.abs(after.positions - predicted)))
 
     def accept(self, before: RodState, after: RodState, report: StepReport) -> bool:
         """Accept or reject a step, and choose the next step size."""
