@@ -42,9 +42,11 @@ def test_rigid_helix_uneven_spacing_and_handedness():
 def test_material_curvatures_of_helix_are_twist_and_binormal_curvature(helix):
     omega, s_mid = geo.material_curvatures(helix.quaternion, helix.position)
     assert omega.shape == (helix.n_frames, helix.n_points - 1, 3)
-    np.testing.assert_allclose(omega[..., 0], 4.0, rtol=2e-3)  # Omega1 = twist = tau
+    # the helix is a smooth curve sampled every Δs (not the simulator's chain): the
+    # chain's strain reads it low by ≈ |Omega|²Δs²/12 + θ²/96 = 2.6e-3 at Δs = L/46
+    np.testing.assert_allclose(omega[..., 0], 4.0, rtol=4e-3)  # Omega1 = twist = tau
     np.testing.assert_allclose(omega[..., 1], 0.0, atol=1e-6)
-    np.testing.assert_allclose(omega[..., 2], 8.0, rtol=2e-3)  # Omega3 = kappa (d3 = b)
+    np.testing.assert_allclose(omega[..., 2], 8.0, rtol=4e-3)  # Omega3 = kappa (d3 = b)
     assert s_mid[0] > 0 and s_mid[-1] < 1.0
 
 

@@ -57,6 +57,7 @@ __all__ = [
     "matrix_to_quaternion",
     "projected_curvature",
     "quaternion_to_matrix",
+    "segment_spacing",
     "signed_curvature_2d",
     "tangent_angle",
 ]
@@ -134,34 +135,71 @@ def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.concatenate([w, v], axis=-1)
 
 
-def material_curvatures(
-    quaternion: np.ndarray, position: np.ndarray, mean_spacing: bool = False
-) -> tuple[np.ndarray, np.ndarray]:
-    """Material curvatures and twist (Omega1, Omega2, Omega3) from segment orientations.
+def segment_spacing(quaternion: np.ndarray, position: np.ndarray) -> np.ndarray:
+    """Segment length ``ΔL`` of every joint, inverted from the "robot arm".
 
-    Between consecutive segments n and n+1 the relative rotation
-    ``R_n^T R_{n+1} = exp([theta]_x)`` has rotation vector ``theta`` (components in
-    the material frame, the same in both frames); ``Omega = theta / ds`` with ``ds``
-    the distance between the segment centres. This is thesis eq. (3.6),
-    ``Omega_a = d(d_b)/ds . d_c``, evaluated at the midpoints, second-order accurate.
+    The simulator places the centres by ``r_{n+1} − r_n = (ΔL/2)(t_n + t_{n+1})``
+    (``t = d1``, the tangent), so the centre-to-centre distance is ``ΔL cos(φ/2)``
+    (``φ`` the angle between the tangents), not ``ΔL``. This returns the
+    least-squares ``ΔL = 2 Δr·(t_n + t_{n+1}) / |t_n + t_{n+1}|²``, exact on
+    simulator data and the projection of ``Δr`` on the mean tangent otherwise.
 
     Parameters
     ----------
     quaternion : ndarray, shape (T, P, 4)
         Orientations (w, x, y, z).
     position : ndarray, shape (T, P, 3)
-        Segment centres.
+        Segment centres (length).
+
+    Returns
+    -------
+    ndarray, shape (T, P-1)
+        ``ΔL`` of each joint (length).
+    """
+    tangent = quaternion_to_matrix(quaternion)[..., :, 0]
+    mean = tangent[:, 1:] + tangent[:, :-1]
+    step = np.diff(np.asarray(position, dtype=float), axis=1)
+    return 2.0 * np.sum(step * mean, axis=-1) / np.sum(mean * mean, axis=-1)
+
+
+def material_curvatures(
+    quaternion: np.ndarray, position: np.ndarray, mean_spacing: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """Material curvatures and twist (Omega1, Omega2, Omega3) from segment orientations.
+
+    Between consecutive segments n and n+1 the relative rotation
+    ``R_n^T R_{n+1} = exp([theta]_x)`` has rotation vector ``theta = θ e`` (``|e| = 1``,
+    components in the material frame, the same in both frames). The strain is the
+    simulator's own discrete one (:func:`flagellum.rod.kirchhoff.joint_strains`,
+    ``vec[2 q_mid^* (q_{n+1} − q_n)] / ΔL``), which for that rotation is
+
+        Omega = (4 / ΔL) sin(θ / 4) e,
+
+    with ``ΔL`` the segment length of :func:`segment_spacing`. On simulator data
+    this is exactly the strain the rod's moments were computed from. (The earlier
+    ``θ / |r_{n+1} − r_n|`` read Omega high by ``≈ κ²ΔL²/12 − …``: 0.14 % at
+    κ = 5/L, 5 % at κ = 30/L for N = 50.) For a smooth curve sampled at spacing
+    ``ΔL`` it is thesis eq. (3.6), ``Omega_a = d(d_b)/ds . d_c``, at the midpoints,
+    to second order.
+
+    Parameters
+    ----------
+    quaternion : ndarray, shape (T, P, 4)
+        Orientations (w, x, y, z).
+    position : ndarray, shape (T, P, 3)
+        Segment centres (length).
     mean_spacing : bool
-        Divide by the time average of each centre-to-centre distance instead of the
-        frame's own: for noisy positions of an inextensible filament, whose spacing
-        noise would otherwise go straight into Omega.
+        Divide by the time average of each joint's ``ΔL`` instead of the frame's
+        own: for noisy positions of an inextensible filament, whose spacing noise
+        would otherwise go straight into Omega.
 
     Returns
     -------
     omega : ndarray, shape (T, P-1, 3)
         (Omega1 twist, Omega2, Omega3) in inverse length units.
     s_mid : ndarray, shape (P-1,)
-        Time-averaged arclength of the midpoints, measured from the head.
+        Time-averaged arclength of the midpoints (``Σ ΔL``), measured from the head
+        centre.
     """
     q = np.asarray(quaternion, dtype=float)
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
@@ -169,15 +207,17 @@ def material_curvatures(
     conj[..., 1:] *= -1
     rel = _quat_mul(conj, q[:, 1:])
     rel = rel * np.where(rel[..., :1] < 0, -1.0, 1.0)
-    vnorm = np.linalg.norm(rel[..., 1:], axis=-1)
+    vnorm = np.linalg.norm(rel[..., 1:], axis=-1)  # sin(θ/2)
     angle = 2.0 * np.arctan2(vnorm, rel[..., 0])
     with np.errstate(invalid="ignore", divide="ignore"):
-        scale = np.where(vnorm > 1e-15, angle / np.maximum(vnorm, 1e-300), 2.0)
-    theta = rel[..., 1:] * scale[..., None]
-    seg = np.linalg.norm(np.diff(np.asarray(position, dtype=float), axis=1), axis=-1)
+        # 4 sin(θ/4) / sin(θ/2) → 2 as θ → 0
+        scale = np.where(vnorm > 1e-15, 4.0 * np.sin(0.25 * angle) / np.maximum(vnorm, 1e-300),
+                         2.0)
+    strain = rel[..., 1:] * scale[..., None]  # ΔL · Omega
+    seg = segment_spacing(q, position)
     if mean_spacing:
         seg = np.broadcast_to(seg.mean(axis=0), seg.shape)
-    omega = theta / seg[..., None]
+    omega = strain / seg[..., None]
     s_nodes = np.concatenate([[0.0], np.cumsum(seg.mean(axis=0))])
     return omega, 0.5 * (s_nodes[1:] + s_nodes[:-1])
 
