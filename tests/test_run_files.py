@@ -184,7 +184,58 @@ def test_step_failure_stops_cleanly_and_keeps_frames(tmp_path):
     assert "halving" in result.status
     ds = xr.load_dataset(out, engine="h5netcdf")
     assert ds.attrs["status"].startswith("failed")
-    assert ds.time.size >= 1
+    # the very first step cannot converge in one iteration: only the initial frame exists
+    np.testing.assert_array_equal(ds.time.values, [0.0])
+    assert result.frames == 1
+
+
+def test_step_with_nan_residual_retries_then_stops_keeping_earlier_frames(tmp_path,
+                                                                         monkeypatch):
+    """From t > 5.5e-4 the driving is NaN, so the residual is: the step from 6e-4 can
+    never converge. It must be tried whole, then halved max_retries = 2 times (steps of
+    1e-4, 5e-5, 2.5e-5 from t = 6e-4), then stop with a 'failed' status naming the step,
+    keeping exactly the frames saved before (t = 0, 2, 4, 6 e-4), identical to those of a
+    clean run."""
+    from flagellum.driving import TravellingWave
+    from flagellum.solver.stepper import Stepper
+
+    cfg = SimulationConfig(
+        filament={"segments": 20, "radius": 0.025, "spacing": 0.05},
+        driving={"S": [0, 0, 6.0], "A": [0, 0, 10.0]},
+        time={"dt": 1e-4, "steps": 10},
+        output={"every": 2},
+        solver={"max_retries": 2},
+    )
+    clean = run(cfg, tmp_path / "clean.nc")
+    assert clean.completed
+    moments, attempt = TravellingWave.moments, Stepper._attempt
+    tried: list[tuple[float, float]] = []
+
+    def nan_after(self, t):
+        return moments(self, t) * (np.nan if t > 5.5e-4 else 1.0)
+
+    def recorded(self, state, step, report):
+        tried.append((state.time, step))
+        return attempt(self, state, step, report)
+
+    monkeypatch.setattr(TravellingWave, "moments", nan_after)
+    monkeypatch.setattr(Stepper, "_attempt", recorded)
+    out = tmp_path / "nan.nc"
+    result = run(cfg, out)
+    # (the message names the last, innermost sub-step that failed)
+    assert result.status.startswith("failed: the step from t = 0.0006 to t = 0.000625 ")
+    assert "after 2 halvings" in result.status and "non-finite" in result.status
+    np.testing.assert_allclose(tried[-3:], [(6e-4, 1e-4), (6e-4, 5e-5), (6e-4, 2.5e-5)],
+                               rtol=1e-9)
+    assert all(t < 6e-4 * (1 - 1e-9) for t, _ in tried[:-3])
+    ds = xr.load_dataset(out, engine="h5netcdf")
+    assert ds.attrs["status"] == result.status
+    assert result.frames == 4 and result.steps == 6
+    np.testing.assert_allclose(ds.time.values, [0.0, 2e-4, 4e-4, 6e-4], rtol=1e-15)
+    np.testing.assert_array_equal(ds.step.values, [0, 2, 4, 6])
+    ref = xr.load_dataset(tmp_path / "clean.nc", engine="h5netcdf")
+    np.testing.assert_array_equal(ds.position.values, ref.position.values[:4])
+    np.testing.assert_array_equal(ds.quaternion.values, ref.quaternion.values[:4])
 
 
 def test_retry_records_and_stays_on_grid(tmp_path):
@@ -214,5 +265,7 @@ def test_wall_contact_stops_with_reason(tmp_path):
     ds = xr.load_dataset(tmp_path / "wall.nc", engine="h5netcdf")
     assert result.status.startswith("stopped"), result.status
     assert "2a" in ds.attrs["status"]
-    assert ds.time.size >= 1
+    # the first step takes the lowest segment below 2a: the start and that frame are kept
+    np.testing.assert_allclose(ds.time.values, [0.0, 1e-4], rtol=1e-15)
+    assert ds.position.values[-1][:, 2].min() < 2 * cfg.filament.radius
     assert np.isfinite(ds.position.values).all()

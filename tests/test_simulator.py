@@ -186,8 +186,10 @@ def test_approximate_jacobian_is_exact_for_frozen_mobility():
 
 def test_default_retries_get_a_violent_start_through():
     """S = 2, A = 18, k = 2π with the authors' couplings: the first default step (1/60 of a
-    slow beat) on the straight rod needs four halvings. The default (6) gets it through
-    and stays on the grid; three would stop the run (as the default once did)."""
+    slow beat) on the straight rod needs halvings today. The default retry budget gets it
+    through and stays on the grid. (How many halvings it needs is not asserted: a better
+    solver may need fewer; a step that truly cannot converge is tested with a NaN residual
+    in test_run_files.)"""
 
     def cfg(**solver):
         return SimulationConfig(
@@ -205,5 +207,3 @@ def test_default_retries_get_a_violent_start_through():
     assert int(done.dataset.retries.sum()) > 0
     period = 2 * np.pi / 2.0**4
     np.testing.assert_allclose(done.dataset.time.values, np.arange(5) * period / 60, rtol=1e-12)
-    stopped = run(cfg(max_retries=3), None)
-    assert stopped.status.startswith("failed") and "3 halvings" in stopped.status
