@@ -78,9 +78,8 @@ def test_error_estimate_is_the_true_local_error(ratio, previous_ratio):
 
 def test_adaptive_lands_on_frames_and_meets_tolerance():
     tol = 1e-4
-    # a small first step: the first two steps have no error estimate
     cfg = small({"adaptive": True, "error_tolerance": tol, "beat_cycles": 1,
-                 "driving_time": "end", "steps_per_beat": 2000}, {"per_beat": 8})
+                 "driving_time": "end", "steps_per_beat": 50}, {"per_beat": 8})
     ds = simulate(cfg)
     np.testing.assert_allclose(ds.time.values, np.arange(9) * cfg.beat_period / 8,
                                rtol=1e-13, atol=0)
@@ -95,12 +94,14 @@ def test_adaptive_lands_on_frames_and_meets_tolerance():
     coarse = simulate(small({"steps_per_beat": 40, "beat_cycles": 1, "driving_time": "end"},
                             {"per_beat": 8}))
     assert np.abs(coarse.position.values - fine.position.values).max() > bound
-    # a tighter tolerance takes more steps and is more accurate
+    # a tighter tolerance takes more steps and is more accurate: 4.4x here. (When the
+    # first two steps, which have no estimate, were taken at T/50, they set a floor of
+    # 7e-4 L: tol/10 gained only 10 %.)
     tight = simulate(config_from_dict({**cfg.to_dict(), "time": {
         **cfg.to_dict()["time"], "error_tolerance": tol / 10}}))
     assert tight.step.values[-1] > ds.step.values[-1]
     err_tight = np.abs(tight.position.values - fine.position.values).max()
-    assert err_tight < err / 2
+    assert err_tight < err / 2, (err_tight, err)
 
 
 def test_adaptive_resume_matches(tmp_path):

@@ -700,7 +700,9 @@ class TimeConfig(_Section):
         resolves ``beat_cycles`` to :data:`DEFAULT_BEAT_CYCLES`.
     adaptive : bool
         Choose the steps by a local error estimate (the resolved ``dt`` or
-        ``steps_per_beat`` is then the first step); needs ``[output] per_beat``.
+        ``steps_per_beat`` is then the largest first step; the first two steps,
+        which have no estimate, are at most the reference step); needs
+        ``[output] per_beat``.
     error_tolerance : float
         Adaptive runs: allowed local error per step of any segment position,
         relative to the filament length ``L``.

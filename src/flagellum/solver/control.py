@@ -18,7 +18,11 @@ which one it has:
   variable-step BDF2 zero-stable), and shrunk when Broyden needed many
   iterations. Steps never cross a frame time, so frames are at exactly
   ``j T / P``, and never go below the reference step ``μΔL⁴/K_B`` (accepted there
-  whatever the estimate, so a run cannot stall).
+  whatever the estimate, so a run cannot stall). The first two steps have no
+  estimate (the predictor needs three states), so they are taken at that floor
+  (at most the configured first step) and the step then grows at most 2× a step:
+  an uncontrolled first step of T/50 had set an error floor of about 7e-4 L
+  whatever the tolerance.
 """
 
 from __future__ import annotations
@@ -192,15 +196,22 @@ class AdaptiveSteps:
         return j * self.frame_interval
 
     def next_time(self, state: RodState) -> float:
-        """End time of the next step: ``t + h``, never past the next frame time."""
+        """End time of the next step: ``t + h``, never past the next frame time.
+
+        A step with no error estimate (the first two of a run) is at most the floor
+        ``min_step`` (when there is one).
+        """
+        step = self.step
+        if state.previous_step <= 0.0 and self.min_step > 0.0:
+            step = min(step, self.min_step)
         target = self._frame_time(self.frame + 1)
         remaining = target - state.time
         stretch = 1.0 if self._just_rejected else 1.2  # never stretch a step just shortened
-        if remaining <= stretch * self.step:
+        if remaining <= stretch * step:
             return target
-        if remaining < 2.0 * self.step:
+        if remaining < 2.0 * step:
             return state.time + 0.5 * remaining  # two equal steps instead of a tiny one
-        return state.time + self.step
+        return state.time + step
 
     def error(self, before: RodState, after: RodState) -> float:
         """Estimated local error (length) of the step ``before → after``, or NaN."""
