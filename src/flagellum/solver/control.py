@@ -10,14 +10,19 @@ which one it has:
   fewest equal steps no larger than the requested step.
 * :class:`AdaptiveSteps`: steps chosen by a local error estimate. The BDF2
   corrector is compared with the quadratic extrapolation (predictor) of the last
-  three states; for BDF2 the local truncation error is ``(2/11)(y_c − y_p)``
-  (Milne's device). A step whose estimated error of any segment position
+  three states (Milne's device): the local truncation error is ``C (y_c − y_p)``
+  with the variable-step constant ``C`` of :func:`bdf2_error_constant` (``2/11``
+  at equal steps only). A step whose estimated error of any segment position
   exceeds ``error_tolerance · L`` is rejected and retried shorter; the next step
   is scaled by ``0.9 (1/E)^{1/3}`` within ``[0.2, 2]`` (2 keeps the
   variable-step BDF2 zero-stable), and shrunk when Broyden needed many
   iterations. Steps never cross a frame time, so frames are at exactly
   ``j T / P``, and never go below the reference step ``μΔL⁴/K_B`` (accepted there
-  whatever the estimate, so a run cannot stall).
+  whatever the estimate, so a run cannot stall). The first two steps have no
+  estimate (the predictor needs three states), so they are taken at that floor
+  (at most the configured first step) and the step then grows at most 2× a step:
+  an uncontrolled first step of T/50 had set an error floor of about 7e-4 L
+  whatever the tolerance.
 """
 
 from __future__ import annotations
@@ -29,8 +34,39 @@ import numpy as np
 
 from flagellum.solver.stepper import RodState, StepReport
 
-#: Milne constant of BDF2 with a quadratic predictor.
+#: Milne constant of BDF2 with a quadratic predictor, equal steps only (h = h' = h'').
 MILNE_BDF2 = 2.0 / 11.0
+
+
+def bdf2_error_constant(step: float, last_step: float, previous_step: float) -> float:
+    """Milne constant ``C`` of the variable-step BDF2 with a quadratic predictor.
+
+    The step ``h`` follows the steps ``h'`` and ``h''`` (newest first). The
+    corrector (variable-step BDF2, step ratio ``ρ = h/h'``) has the local error
+    ``y_c − y(t+h) ≈ c h³ y⁽³⁾`` with ``c = (1+ρ)²/(6ρ(1+2ρ))``; the quadratic
+    extrapolation of the last three states has ``y(t+h) − y_p ≈ P h³ y⁽³⁾`` with
+    ``P = (h+h')(h+h'+h'')/(6h²)``. So ``y_c − y_p ≈ (c + P) h³ y⁽³⁾`` and
+
+        LTE = y_c − y(t+h) ≈ C (y_c − y_p),   C = c / (c + P).
+
+    ``C = 2/11`` at equal steps; that equal-step value reads 0.79 of the true
+    error right after the step doubles and 2.5 times it at a ratio of 0.2.
+
+    Parameters
+    ----------
+    step, last_step, previous_step : float
+        ``h``, ``h'``, ``h''`` (time), all positive.
+
+    Returns
+    -------
+    float
+        ``C`` (dimensionless), between 0 and 1.
+    """
+    h, h1, h2 = float(step), float(last_step), float(previous_step)
+    rho = h / h1
+    c = (1.0 + rho) ** 2 / (6.0 * rho * (1.0 + 2.0 * rho))
+    p = (h + h1) * (h + h1 + h2) / (6.0 * h * h)
+    return c / (c + p)
 
 
 @dataclass(frozen=True)
@@ -160,15 +196,22 @@ class AdaptiveSteps:
         return j * self.frame_interval
 
     def next_time(self, state: RodState) -> float:
-        """End time of the next step: ``t + h``, never past the next frame time."""
+        """End time of the next step: ``t + h``, never past the next frame time.
+
+        A step with no error estimate (the first two of a run) is at most the floor
+        ``min_step`` (when there is one).
+        """
+        step = self.step
+        if state.previous_step <= 0.0 and self.min_step > 0.0:
+            step = min(step, self.min_step)
         target = self._frame_time(self.frame + 1)
         remaining = target - state.time
         stretch = 1.0 if self._just_rejected else 1.2  # never stretch a step just shortened
-        if remaining <= stretch * self.step:
+        if remaining <= stretch * step:
             return target
-        if remaining < 2.0 * self.step:
+        if remaining < 2.0 * step:
             return state.time + 0.5 * remaining  # two equal steps instead of a tiny one
-        return state.time + self.step
+        return state.time + step
 
     def error(self, before: RodState, after: RodState) -> float:
         """Estimated local error (length) of the step ``before → after``, or NaN."""
@@ -184,7 +227,8 @@ class AdaptiveSteps:
         l2 = (x - t0) * (x - t1) / ((t2 - t0) * (t2 - t1))
         predicted = (l0 * before.positions + l1 * before.previous_positions
                      + l2 * before.earlier_positions)
-        return MILNE_BDF2 * float(np.max(np.abs(after.positions - predicted)))
+        constant = bdf2_error_constant(h, before.last_step, before.previous_step)
+        return constant * float(np.max(np.abs(after.positions - predicted)))
 
     def accept(self, before: RodState, after: RodState, report: StepReport) -> bool:
         """Accept or reject a step, and choose the next step size."""
