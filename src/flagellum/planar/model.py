@@ -1,0 +1,257 @@
+"""The discrete rod of :mod:`flagellum.rod` restricted to the x–y plane, with local drag.
+
+A rod driven along ``d3`` that starts in the plane ``z = 0`` stays there: every
+segment's frame is a rotation about ``e_z`` by its tangent angle ``θ_n``
+(``d1 = (cos θ, sin θ, 0)``, ``d2 = (−sin θ, cos θ, 0)``, ``d3 = e_z``). The state
+is then ``(x_1, y_1, θ_1 … θ_N)`` (``N + 2`` numbers instead of the 3D solver's
+quaternions), and the model equations of :mod:`flagellum.rod.kirchhoff` become,
+exactly for the same discretisation (joint ``j`` between segments ``j`` and ``j+1``,
+``δ_j = θ_{j+1} − θ_j``):
+
+* curvature ``Ω3_j = 4 sin(δ_j / 4) / ΔL`` (the quaternion strain of the 3D rod for a
+  rotation about ``e_z``; ``δ_j / ΔL`` to leading order) and moment
+  ``m_j = K_B Ω3_j + M^a_3(s_j, t)`` along ``e_z``;
+* force ``F_n = λ_{n−1} − λ_n`` and torque
+  ``T_n = m_n − m_{n−1} − (ΔL/2) [d1_n × (λ_{n−1} + λ_n)]_z`` (in-plane ``λ``);
+* local drag (the RFT of :mod:`flagellum.hydro.rft`): ``v_n = (d1·F)/C_t d1 + (d2·F)/C_n d2``,
+  ``θ̇_n = ω_n = T_n / (8πμa³)``;
+* the robot arm differentiated, ``v_{n+1} − v_n = (ΔL/2)(ω_n d2_n + ω_{n+1} d2_{n+1})``,
+  fixes the ``2(N − 1)`` constraint forces ``λ`` (one linear solve).
+
+Time integration is left to an implicit integrator (:mod:`flagellum.planar.orbit`):
+the torque balance relaxes on the time ``8πμa³ ΔL / K_B`` and the shortest bending
+mode on ``ζ⊥ ΔL⁴ / K_B``, both far shorter than a beat.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import solve_banded
+
+from flagellum.config import ConfigError, SimulationConfig
+from flagellum.driving import TravellingWave
+from flagellum.hydro.rft import rft_coefficients
+from flagellum.simulation import build_driving
+
+
+@dataclass(frozen=True)
+class PlanarState:
+    """The planar rod's configuration and internal forces at one instant.
+
+    Attributes
+    ----------
+    time : float
+        ``t`` (time).
+    first : ndarray, shape (2,)
+        ``(x_1, y_1)`` (length).
+    angle : ndarray, shape (N,)
+        Tangent angles ``θ_n`` (rad).
+    constraint : ndarray, shape (N − 1, 2)
+        In-plane joint forces ``λ_j`` (force).
+    moment : ndarray, shape (N − 1,)
+        Joint moments ``m_j = K_B Ω3_j + M^a_3`` along ``e_z`` (force × length).
+    force : ndarray, shape (N, 2)
+        Net force ``F_n = λ_{n−1} − λ_n`` on each segment (force).
+    rate : ndarray, shape (N + 2,)
+        ``(ẋ_1, ẏ_1, θ̇_1 … θ̇_N)``.
+    """
+
+    time: float
+    first: np.ndarray
+    angle: np.ndarray
+    constraint: np.ndarray
+    moment: np.ndarray
+    force: np.ndarray
+    rate: np.ndarray
+
+    @property
+    def tangent(self) -> np.ndarray:
+        """``d1_n`` in the plane, shape (N, 2)."""
+        return np.stack([np.cos(self.angle), np.sin(self.angle)], axis=1)
+
+    @property
+    def normal(self) -> np.ndarray:
+        """``d2_n`` in the plane, shape (N, 2)."""
+        return np.stack([-np.sin(self.angle), np.cos(self.angle)], axis=1)
+
+
+@dataclass(frozen=True)
+class PlanarRod:
+    """The planar rod with local (RFT) drag, free space.
+
+    Attributes
+    ----------
+    segments : int
+        ``N``.
+    spacing : float
+        ``ΔL`` (length).
+    radius : float
+        ``a`` (length).
+    bending_stiffness, twist_stiffness : float
+        ``K_B``, ``K_T`` (force × length²).
+    viscosity : float
+        ``μ``.
+    inv_ct, inv_cn : float
+        Tangential and normal segment mobilities ``1/C_t``, ``1/C_n`` (velocity / force).
+    rotational_mobility : float
+        ``1 / (8πμa³)`` (angular velocity / torque).
+    driving : TravellingWave
+        The active moments (only the ``d3`` component is used).
+    """
+
+    segments: int
+    spacing: float
+    radius: float
+    bending_stiffness: float
+    twist_stiffness: float
+    viscosity: float
+    inv_ct: float
+    inv_cn: float
+    rotational_mobility: float
+    driving: TravellingWave
+
+    @property
+    def length(self) -> float:
+        """``L = N ΔL``."""
+        return self.segments * self.spacing
+
+    @property
+    def normal_drag(self) -> float:
+        """``ζ⊥ = C_n / ΔL``, the normal drag coefficient per unit length (force·time/length²)."""
+        return 1.0 / (self.inv_cn * self.spacing)
+
+    @property
+    def rotational_drag(self) -> float:
+        """``ζ_r = 8πμa³ / ΔL``, the rotational drag per unit length (force·time)."""
+        return 1.0 / (self.rotational_mobility * self.spacing)
+
+    @property
+    def period(self) -> float:
+        """Period ``2π/ω`` of the driving along ``d3`` (time)."""
+        w = float(self.driving.angular_frequency[2])
+        if not w > 0.0:
+            raise ValueError("the driving along d3 has S = 0: no period")
+        return 2.0 * np.pi / w
+
+    # -- kinematics ---------------------------------------------------------
+    def curvature(self, angle: np.ndarray) -> np.ndarray:
+        """Joint curvatures ``Ω3_j = 4 sin(δ_j/4)/ΔL`` (1/length), shape (N − 1,)."""
+        return 4.0 * np.sin(0.25 * np.diff(angle)) / self.spacing
+
+    def positions(self, first: np.ndarray, angle: np.ndarray) -> np.ndarray:
+        """Robot-arm centres (N, 2) from ``r_1`` (2,) and the tangent angles (N,)."""
+        t = np.stack([np.cos(angle), np.sin(angle)], axis=1)
+        pos = np.empty((self.segments, 2))
+        pos[0] = first
+        pos[1:] = first + np.cumsum(0.5 * self.spacing * (t[:-1] + t[1:]), axis=0)
+        return pos
+
+    # -- dynamics -----------------------------------------------------------
+    def drag_blocks(self, angle: np.ndarray) -> np.ndarray:
+        """Segment mobilities ``P_n = d1 d1/C_t + d2 d2/C_n`` (N, 2, 2) (velocity / force)."""
+        t = np.stack([np.cos(angle), np.sin(angle)], axis=1)
+        d = self.inv_ct - self.inv_cn
+        return self.inv_cn * np.eye(2)[None] + d * t[:, :, None] * t[:, None, :]
+
+    def state(self, time: float, y: np.ndarray) -> PlanarState:
+        """Solve the constraint forces and velocities of the state ``y = (x_1, y_1, θ)`` (N + 2,).
+
+        The robot-arm condition at joint ``j`` is, with ``h = ΔL/2``, ``μ_r = 1/(8πμa³)``,
+        ``P_n`` the segment mobility and ``T^m_n = m_n − m_{n−1}``, the symmetric
+        block-tridiagonal system
+        ``(P_j + P_{j+1} + h²μ_r (d2_j d2_j + d2_{j+1} d2_{j+1})) λ_j
+        − (P_j − h²μ_r d2_j d2_j) λ_{j−1} − (P_{j+1} − h²μ_r d2_{j+1} d2_{j+1}) λ_{j+1}
+        = h μ_r (T^m_j d2_j + T^m_{j+1} d2_{j+1})``.
+        """
+        n = self.segments
+        angle = np.asarray(y[2:], dtype=float)
+        normal = np.stack([-np.sin(angle), np.cos(angle)], axis=1)
+        moment = self.bending_stiffness * self.curvature(angle) + self.driving.moments(time)[:, 2]
+        h = 0.5 * self.spacing
+        mr = self.rotational_mobility
+        t_moment = np.zeros(n)
+        t_moment[:-1] += moment
+        t_moment[1:] -= moment
+        p = self.drag_blocks(angle)
+        nn = h * h * mr * normal[:, :, None] * normal[:, None, :]
+        diag = p[:-1] + p[1:] + nn[:-1] + nn[1:]  # (N-1, 2, 2)
+        off = -(p[1:-1] - nn[1:-1])  # coupling of joints j and j+1 through segment j+1
+        rhs = h * mr * (t_moment[:-1, None] * normal[:-1] + t_moment[1:, None] * normal[1:])
+        lam = solve_block_tridiagonal(diag, off, rhs)
+        force = np.zeros((n, 2))
+        force[:-1] -= lam
+        force[1:] += lam
+        torque = t_moment.copy()
+        torque[:-1] -= h * np.einsum("ij,ij->i", normal[:-1], lam)
+        torque[1:] -= h * np.einsum("ij,ij->i", normal[1:], lam)
+        v1 = p[0] @ force[0]
+        rate = np.concatenate([v1, mr * torque])
+        return PlanarState(time, np.asarray(y[:2], dtype=float), angle, lam, moment, force, rate)
+
+    def rate(self, time: float, y: np.ndarray) -> np.ndarray:
+        """Right-hand side ``ẏ`` (N + 2,) of the planar ODE."""
+        return self.state(time, y).rate
+
+
+def solve_block_tridiagonal(diag: np.ndarray, off: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve a symmetric block-tridiagonal system with 2 × 2 blocks.
+
+    Parameters
+    ----------
+    diag : ndarray, shape (M, 2, 2)
+        Diagonal blocks.
+    off : ndarray, shape (M − 1, 2, 2)
+        Block ``(j, j + 1)`` (the ``(j + 1, j)`` block is its transpose).
+    rhs : ndarray, shape (M, 2)
+
+    Returns
+    -------
+    ndarray, shape (M, 2)
+    """
+    m = diag.shape[0]
+    ab = np.zeros((7, 2 * m))  # scipy's banded storage, 3 bands either side
+    for r in range(2):
+        for c in range(2):
+            # diagonal blocks: row 2j+r, column 2j+c
+            cols = 2 * np.arange(m) + c
+            ab[3 + r - c, cols] = diag[:, r, c]
+            if m > 1:
+                # upper blocks: row 2j+r, column 2(j+1)+c; lower: row 2(j+1)+c, column 2j+r
+                cols_u = 2 * np.arange(1, m) + c
+                ab[3 + r - c - 2, cols_u] = off[:, r, c]
+                cols_l = 2 * np.arange(m - 1) + r
+                ab[3 + c - r + 2, cols_l] = off[:, r, c]
+    return solve_banded((3, 3), ab, rhs.reshape(-1)).reshape(m, 2)
+
+
+def planar_rod(cfg: SimulationConfig) -> PlanarRod:
+    """The planar RFT rod of a configuration (its filament, viscosity and driving along d3).
+
+    Raises
+    ------
+    ConfigError
+        If the configuration cannot stay planar or is not the local-drag free-space model:
+        driving along ``d1`` or ``d2``, a wall, or ``[fluid] model`` other than ``"rft"``.
+    """
+    d = cfg.driving
+    if any(float(x) != 0.0 for x in (*d.A[:2], *d.S[:2])):
+        raise ConfigError("[driving]: the planar model drives along d3 only; S and A along d1 "
+                          f"and d2 must be 0 (got S = {list(d.S)}, A = {list(d.A)}).", "[driving]")
+    if cfg.wall:
+        raise ConfigError("[fluid] wall_height: the planar model is free space only; leave "
+                          "wall_height out.", "[fluid] wall_height")
+    if cfg.fluid.model != "rft":
+        raise ConfigError(f"[fluid] model: the planar model has local drag only (\"rft\"); got "
+                          f"{cfg.fluid.model!r}.", "[fluid] model")
+    f = cfg.filament
+    mu = cfg.fluid.viscosity
+    inv_ct, inv_cn = rft_coefficients(f.radius, mu, f.spacing, cfg.length)
+    return PlanarRod(
+        segments=f.segments, spacing=f.spacing, radius=f.radius,
+        bending_stiffness=f.bending_stiffness, twist_stiffness=f.twist_stiffness,
+        viscosity=mu, inv_ct=inv_ct, inv_cn=inv_cn,
+        rotational_mobility=1.0 / (8.0 * np.pi * mu * f.radius**3),
+        driving=build_driving(cfg),
+    )
