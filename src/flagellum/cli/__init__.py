@@ -32,6 +32,7 @@ def _root(
 # Each command module registers its commands on ``app`` when imported.
 from flagellum.cli import analyze as _analyze  # noqa: E402,F401
 from flagellum.cli import simulate as _simulate  # noqa: E402,F401
+from flagellum.cli import stability as _stability  # noqa: E402,F401
 from flagellum.cli import track as _track  # noqa: E402,F401
 
 

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import lu_factor, lu_solve
+from threadpoolctl import threadpool_limits
 
 from flagellum.planar.orbit import PeriodicOrbit
 from flagellum.stability.linear import OutOfPlaneOperator, rigid_modes
@@ -78,17 +79,28 @@ def monodromy(orbit: PeriodicOrbit, steps: int = 200) -> Monodromy:
     phi[0] = np.eye(size)
     eye = np.eye(size)
     block = np.empty((3 * size, 3 * size))
-    for k in range(steps):
-        js = [op.matrix(orbit.state(times[k] + c * h)) for c in RADAU_C]
-        for i in range(3):
-            for j in range(3):
-                block[i * size:(i + 1) * size, j * size:(j + 1) * size] = (
-                    (eye if i == j else 0.0) - h * RADAU_A[i, j] * js[j]
-                )
-        rhs = np.tile(phi[k], (3, 1))
-        stages = lu_solve(lu_factor(block), rhs)
-        phi[k + 1] = stages[2 * size:]
+    with threadpool_limits(limits=1, user_api="blas"):  # small matrices: threads only cost
+        for k in range(steps):
+            _radau_step(op, orbit, times[k], h, phi[k], eye, block, phi[k + 1])
     return Monodromy(times, phi)
+
+
+def _radau_step(op: OutOfPlaneOperator, orbit: PeriodicOrbit, t: float, h: float,
+                start: np.ndarray, eye: np.ndarray, block: np.ndarray, out: np.ndarray) -> None:
+    """One Radau IIA step of ``Φ̇ = J Φ`` from ``start`` (at ``t``) into ``out``.
+
+    The stages solve ``Y_i = Φ + h Σ_j a_ij J(t + c_j h) Y_j`` (one ``3(2N+1)`` system for
+    all columns); the method is stiffly accurate, so the step's result is the last stage.
+    """
+    size = eye.shape[0]
+    js = [op.matrix(orbit.state(t + c * h)) for c in RADAU_C]
+    for i in range(3):
+        for j in range(3):
+            block[i * size:(i + 1) * size, j * size:(j + 1) * size] = (
+                (eye if i == j else 0.0) - h * RADAU_A[i, j] * js[j]
+            )
+    stages = lu_solve(lu_factor(block), np.tile(start, (3, 1)))
+    out[:] = stages[2 * size:]
 
 
 @dataclass

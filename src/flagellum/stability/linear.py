@@ -195,7 +195,7 @@ def heights(rod: PlanarRod, y: np.ndarray) -> np.ndarray:
     """
     n = rod.segments
     beta = y[n + 1:]
-    z = np.empty_like(beta, dtype=float)
+    z = np.empty(beta.shape, dtype=np.result_type(beta, float))
     z[0] = y[0]
     z[1:] = y[0] - np.cumsum(0.5 * rod.spacing * (beta[:-1] + beta[1:]), axis=0)
     return z
