@@ -74,8 +74,10 @@ def _integrate(rod: PlanarRod, t0: float, t1: float, y0: np.ndarray, rtol: float
                dense: bool):
     scale = rod.length
     atol = np.concatenate([np.full(2, 1e-3 * rtol * scale), np.full(rod.segments, 1e-3 * rtol)])
-    sol = solve_ivp(rod.rate, (t0, t1), y0, method="Radau", rtol=rtol, atol=atol,
-                    dense_output=dense)
+    # SciPy's finite-difference Jacobian overflows harmlessly while it adapts its increments
+    with np.errstate(over="ignore"):
+        sol = solve_ivp(rod.rate, (t0, t1), y0, method="Radau", rtol=rtol, atol=atol,
+                        dense_output=dense)
     if not sol.success:
         raise RuntimeError(f"the planar integration failed at t = {sol.t[-1]:.6g}: {sol.message}")
     return sol
