@@ -2,14 +2,24 @@
 
     python studies/stability/seeded_growth.py --points 15,20 12,15 9,20 --beats 40
 
-For each (S, A) at k = 4π: the 3D simulator (``flagellum.simulation.run``, RFT, the default
-filament, ``steps_per_beat`` 200 with the driving at the step's end, seeded tilts of
-1e-4 rad) from the straight rod, the out-of-plane extent σ3/L per beat and its fitted
-exponential rate per beat — both with the functions of ``benchmarks/stability_map.py``
-(``extent_per_beat``, ``growth_rate``, window 2e-8 … 1e-3) — from beat ``--skip`` on,
-against ``ln |μ|`` of the leading Floquet multiplier from ``studies/stability/linear_map.json``
-(computed if missing). Results merge into ``studies/stability/seeded_growth.json``; run files
-go to ``/work/runs/12/seeded`` (or ``--runs``).
+For each (S, A) at k = 4π, two seeded nonlinear runs of the 3D solver (RFT):
+
+* ``from_orbit``: the solver's ``Stepper`` started from the periodic planar state (the base
+  state of the linear analysis) tilted by a random out-of-plane perturbation of size 1e-7,
+  ``--orbit-beats`` beats at ``steps_per_beat`` 200 (driving at the step's end), σ3/L of the
+  centreline at every beat's end, its exponential rate per beat fitted from beat 3 while
+  σ3/L lies in 2e-8 … 1e-3; this is the like-for-like check of the multiplier;
+* ``from_straight``: the protocol of ``benchmarks/stability_map.py`` with RFT: the 3D
+  simulator (``flagellum.simulation.run``, the default filament, ``steps_per_beat`` 200, the
+  driving at the step's end, seeded tilts of 1e-4 rad) from the straight rod, σ3/L per beat
+  and its fitted rate with that benchmark's own ``extent_per_beat`` and ``growth_rate``
+  (window 2e-8 … 1e-3) from beat ``--skip`` on; the start-up of the planar beat overlaps the
+  growth here, so this is the looser comparison.
+
+Both against ``ln |μ|`` of the leading Floquet multiplier from
+``studies/stability/linear_map.json`` (computed if missing). Results merge into
+``studies/stability/seeded_growth.json``; run files go to ``/work/runs/12/seeded``
+(or ``--runs``).
 """
 
 from __future__ import annotations
@@ -61,6 +71,43 @@ def seeded_rate(s: float, a: float, beats: int, skip: int, runs: Path,
             "extent_per_beat": [float(f"{x:.3g}") for x in ext]}
 
 
+def orbit_rate(s: float, a: float, beats: int, steps_per_beat: int, amplitude: float = 1e-7,
+               seed: int = 7) -> dict:
+    from stability_map import WINDOW
+
+    from flagellum import SimulationConfig
+    from flagellum.analysis.geometry import principal_extents
+    from flagellum.planar import periodic_orbit, planar_rod
+    from flagellum.simulation import build_stepper
+    from flagellum.stability.check import _tilted_state
+
+    cfg = SimulationConfig(
+        fluid={"model": "rft"},
+        driving={"S": [0, 0, s], "A": [0, 0, a], "k": [0, 0, 4 * math.pi]},
+        time={"driving_time": "end"}, solver={"max_retries": 8},
+    )
+    orbit = periodic_orbit(planar_rod(cfg))
+    n = orbit.rod.segments
+    y0 = np.random.default_rng(seed).normal(size=2 * n + 1)
+    y0 *= amplitude / np.max(np.abs(y0))
+    stepper = build_stepper(cfg)
+    state = _tilted_state(orbit, orbit.start, y0)
+    t0 = time.perf_counter()
+    frames = [state.positions.copy()]
+    for b in range(1, beats + 1):
+        for k in range(1, steps_per_beat + 1):
+            end = orbit.start + orbit.period * (b - 1 + k / steps_per_beat)
+            state, _ = stepper.advance(state, end)
+        frames.append(state.positions.copy())
+    seconds = time.perf_counter() - t0
+    ext = principal_extents(np.array(frames))[:, 2] / orbit.rod.length
+    beat = np.arange(ext.size)
+    ok = np.flatnonzero((beat >= 3) & (ext > WINDOW[0]) & (ext < WINDOW[1]))
+    rate = float(np.polyfit(beat[ok], np.log(ext[ok]), 1)[0]) if ok.size >= 3 else None
+    return {"rate": rate, "fitted_beats": [int(ok[0]), int(ok[-1])] if ok.size else None,
+            "seconds": seconds, "extent_per_beat": [float(f"{x:.3g}") for x in ext]}
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("--points", nargs="+", default=["15,20", "12,15", "9,20"])
@@ -68,6 +115,8 @@ def main() -> None:
     p.add_argument("--skip", type=int, default=5)
     p.add_argument("--steps-per-beat", type=int, default=200)
     p.add_argument("--runs", type=Path, default=Path("/work/runs/12/seeded"))
+    p.add_argument("--orbit-beats", type=int, default=30)
+    p.add_argument("--no-straight", action="store_true", help="only the run from the orbit")
     args = p.parse_args()
     from linear_map import compute, key, load
 
@@ -77,22 +126,29 @@ def main() -> None:
         if linear is None:
             compute([s], [a], 4.0, [200], 5)
             linear = load()[key(s, a, 4.0, 200)]
-        nl = seeded_rate(s, a, args.beats, args.skip, args.runs, args.steps_per_beat)
         floquet = math.log(linear["leading_multiplier"])
+        fo = orbit_rate(s, a, args.orbit_beats, args.steps_per_beat)
         row = {"S": s, "A": a, "k_over_pi": 4.0, "floquet_rate_per_beat": floquet,
                "leading_multiplier": linear["leading_multiplier"], "stable": linear["stable"],
-               "seeded_rate_per_beat": nl["rate"], "seeded_trend": nl["trend"],
-               "relative_difference": (None if nl["rate"] is None
-                                       else abs(nl["rate"] - floquet) / abs(floquet)),
-               "beats": args.beats, "skip": args.skip, "steps_per_beat": args.steps_per_beat,
-               "seconds_3d": nl["seconds"], "seconds_linear": linear["seconds"],
-               "extent_per_beat": nl["extent_per_beat"]}
+               "seconds_linear": linear["seconds"], "steps_per_beat": args.steps_per_beat,
+               "from_orbit": {**fo, "beats": args.orbit_beats, "relative_difference": (
+                   None if fo["rate"] is None else abs(fo["rate"] - floquet) / abs(floquet))}}
+        print(f"S={s:g} A={a:g}: Floquet {floquet:+.4f}/beat, seeded from the orbit "
+              f"{fo['rate']}", flush=True)
+        if not args.no_straight:
+            nl = seeded_rate(s, a, args.beats, args.skip, args.runs, args.steps_per_beat)
+            row["from_straight"] = {
+                "rate": nl["rate"], "trend": nl["trend"], "beats": args.beats,
+                "skip": args.skip, "seconds": nl["seconds"],
+                "relative_difference": (None if nl["rate"] is None
+                                        else abs(nl["rate"] - floquet) / abs(floquet)),
+                "extent_per_beat": nl["extent_per_beat"]}
         results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
         results[f"rft/k4pi/S{s:g}/A{a:g}"] = row
         RESULTS.write_text(json.dumps(results, indent=1) + "\n")
-        print(f"S={s:g} A={a:g}: Floquet {floquet:+.4f}/beat, seeded 3D "
-              f"{nl['rate'] if nl['rate'] is None else round(nl['rate'], 4)} ({nl['trend']})",
-              flush=True)
+        if "from_straight" in row:
+            print(f"   from the straight rod: {row['from_straight']['rate']} "
+                  f"({row['from_straight']['trend']})", flush=True)
 
 
 if __name__ == "__main__":
