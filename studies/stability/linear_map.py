@@ -60,7 +60,7 @@ def figure(k_over_pi: float, steps: int) -> None:
 
     results = load()
     nonlinear = json.loads(NONLINEAR.read_text()) if NONLINEAR.exists() else {}
-    fig, ax = plt.subplots(figsize=(7, 5), constrained_layout=True)
+    fig, ax = plt.subplots(figsize=(9, 6), constrained_layout=True)
     prefix = f"rft/k{k_over_pi:g}pi/"
     for name, r in results.items():
         if not name.startswith(prefix) or not name.endswith(f"/steps{steps}"):
@@ -72,11 +72,12 @@ def figure(k_over_pi: float, steps: int) -> None:
         nl = nonlinear.get(f"swan-brady/k{k_over_pi:g}pi/S{r['S']:g}/A{r['A']:g}")
         if nl is not None:
             rate = nl["growth_per_beat"]
-            text = f"RPY: {nl['label']}" + (f", {rate:+.2f}/beat" if rate is not None else "")
-            ax.annotate(text, (r["S"], r["A"]), textcoords="offset points", xytext=(0, -20),
+            text = f"RPY 3D: {nl['label']}" + (f"\n{rate:+.2f}/beat" if rate is not None else "")
+            ax.annotate(text, (r["S"], r["A"]), textcoords="offset points", xytext=(0, -26),
                         ha="center", fontsize=6, color="0.3")
     ax.set(xlabel="S", ylabel="A", title=f"planar beat, local drag, k = {k_over_pi:g}π: linearly "
-           "stable (yellow) / unstable (red)")
+           "stable (yellow) / unstable (red)\nabove: leading Floquet |μ|; below: nonlinear RPY "
+           "run (benchmarks/stability_map.py)")
     ax.margins(0.15)
     fig.savefig(FIGURE, dpi=120)
     plt.close(fig)
