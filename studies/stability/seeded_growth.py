@@ -5,7 +5,9 @@
 For each (S, A) at k = 4π, two seeded nonlinear runs of the 3D solver (RFT):
 
 * ``from_orbit``: the solver's ``Stepper`` started from the periodic planar state (the base
-  state of the linear analysis) tilted by a random out-of-plane perturbation of size 1e-7,
+  state of the linear analysis) tilted by a random out-of-plane perturbation of size 1e-5
+  (largest component; σ3/L starts near 1e-6) and solved to a tolerance of 1e-10 (the default
+  1e-6 leaves an out-of-plane noise floor near σ3/L = 5e-8),
   ``--orbit-beats`` beats at ``steps_per_beat`` 200 (driving at the step's end), σ3/L of the
   centreline at every beat's end, its exponential rate per beat fitted from beat 3 while
   σ3/L lies in 2e-8 … 1e-3; this is the like-for-like check of the multiplier;
@@ -71,7 +73,7 @@ def seeded_rate(s: float, a: float, beats: int, skip: int, runs: Path,
             "extent_per_beat": [float(f"{x:.3g}") for x in ext]}
 
 
-def orbit_rate(s: float, a: float, beats: int, steps_per_beat: int, amplitude: float = 1e-7,
+def orbit_rate(s: float, a: float, beats: int, steps_per_beat: int, amplitude: float = 1e-5,
                seed: int = 7) -> dict:
     from stability_map import WINDOW
 
@@ -84,7 +86,7 @@ def orbit_rate(s: float, a: float, beats: int, steps_per_beat: int, amplitude: f
     cfg = SimulationConfig(
         fluid={"model": "rft"},
         driving={"S": [0, 0, s], "A": [0, 0, a], "k": [0, 0, 4 * math.pi]},
-        time={"driving_time": "end"}, solver={"max_retries": 8},
+        time={"driving_time": "end"}, solver={"max_retries": 8, "tolerance": 1e-10},
     )
     orbit = periodic_orbit(planar_rod(cfg))
     n = orbit.rod.segments
@@ -144,7 +146,8 @@ def main() -> None:
                                         else abs(nl["rate"] - floquet) / abs(floquet)),
                 "extent_per_beat": nl["extent_per_beat"]}
         results = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
-        results[f"rft/k4pi/S{s:g}/A{a:g}"] = row
+        old = results.get(f"rft/k4pi/S{s:g}/A{a:g}", {})
+        results[f"rft/k4pi/S{s:g}/A{a:g}"] = {**old, **row}
         RESULTS.write_text(json.dumps(results, indent=1) + "\n")
         if "from_straight" in row:
             print(f"   from the straight rod: {row['from_straight']['rate']} "
