@@ -6,11 +6,15 @@ For each (S, A) at k = 4π, two seeded nonlinear runs of the 3D solver (RFT):
 
 * ``from_orbit``: the solver's ``Stepper`` started from the periodic planar state (the base
   state of the linear analysis) tilted by a random out-of-plane perturbation of size 1e-5
-  (largest component; σ3/L starts near 1e-6) and solved to a tolerance of 1e-10 (the default
-  1e-6 leaves an out-of-plane noise floor near σ3/L = 5e-8),
+  (largest component; σ3/L starts near 1e-7) or by the leading Floquet mode (``--leading``:
+  a random seed hardly excites the slowest mode where the multipliers are close, so its σ3
+  decays at the rate of the next one) and solved to a tolerance of 1e-10 (the default
+  1e-6 leaves an out-of-plane noise floor near σ3/L = 5e-8); σ3/L fitted in 1e-10 … 1e-3;
+  the linear theory's own σ3/L for the same seed (M^k y0 on the base shape) is recorded
+  beside it,
   ``--orbit-beats`` beats at ``steps_per_beat`` 200 (driving at the step's end), σ3/L of the
-  centreline at every beat's end, its exponential rate per beat fitted from beat 3 while
-  σ3/L lies in 2e-8 … 1e-3; this is the like-for-like check of the multiplier;
+  centreline at every beat's end and its exponential rate per beat fitted from beat 3;
+  this is the like-for-like check of the multiplier;
 * ``from_straight``: the protocol of ``benchmarks/stability_map.py`` with RFT: the 3D
   simulator (``flagellum.simulation.run``, the default filament, ``steps_per_beat`` 200, the
   driving at the step's end, seeded tilts of 1e-4 rad) from the straight rod, σ3/L per beat
@@ -73,25 +77,43 @@ def seeded_rate(s: float, a: float, beats: int, skip: int, runs: Path,
             "extent_per_beat": [float(f"{x:.3g}") for x in ext]}
 
 
-def orbit_rate(s: float, a: float, beats: int, steps_per_beat: int, amplitude: float = 1e-5,
-               seed: int = 7) -> dict:
-    from stability_map import WINDOW
+#: σ3/L window of the fit for the runs from the orbit: above the noise floor of the solver at
+#: tolerance 1e-10 (about 1e-11) and below the nonlinear saturation
+ORBIT_WINDOW = (1e-10, 1e-3)
 
+
+def orbit_rate(s: float, a: float, beats: int, steps_per_beat: int, seed: str = "random",
+               amplitude: float = 1e-5) -> dict:
     from flagellum import SimulationConfig
     from flagellum.analysis.geometry import principal_extents
-    from flagellum.planar import periodic_orbit, planar_rod
     from flagellum.simulation import build_stepper
+    from flagellum.stability import stability_point
     from flagellum.stability.check import _tilted_state
+    from flagellum.stability.linear import heights
 
     cfg = SimulationConfig(
         fluid={"model": "rft"},
         driving={"S": [0, 0, s], "A": [0, 0, a], "k": [0, 0, 4 * math.pi]},
         time={"driving_time": "end"}, solver={"max_retries": 8, "tolerance": 1e-10},
     )
-    orbit = periodic_orbit(planar_rod(cfg))
-    n = orbit.rod.segments
-    y0 = np.random.default_rng(seed).normal(size=2 * n + 1)
-    y0 *= amplitude / np.max(np.abs(y0))
+    _, orbit, mono, spec, _ = stability_point(cfg, details=True)
+    rod = orbit.rod
+    n = rod.segments
+    if seed == "leading":
+        y0 = np.real(spec.vectors[:, 0] * np.exp(-1j * np.angle(spec.vectors[np.argmax(
+            np.abs(spec.vectors[:, 0])), 0])))
+    else:
+        y0 = np.random.default_rng(7).normal(size=2 * n + 1)
+    y0 = y0 * amplitude / np.max(np.abs(y0))
+    # the linear theory's own prediction of σ3/L at every beat's end, for the same seed
+    base = orbit.solution(orbit.start)
+    planar = np.zeros((beats + 1, n, 3))
+    planar[:, :, :2] = rod.positions(base[:2], base[2:])
+    y = y0.copy()
+    for b in range(beats + 1):
+        planar[b, :, 2] = heights(rod, y)
+        y = mono.matrix @ y
+    linear_ext = principal_extents(planar)[:, 2] / rod.length
     stepper = build_stepper(cfg)
     state = _tilted_state(orbit, orbit.start, y0)
     t0 = time.perf_counter()
@@ -102,12 +124,18 @@ def orbit_rate(s: float, a: float, beats: int, steps_per_beat: int, amplitude: f
             state, _ = stepper.advance(state, end)
         frames.append(state.positions.copy())
     seconds = time.perf_counter() - t0
-    ext = principal_extents(np.array(frames))[:, 2] / orbit.rod.length
+    ext = principal_extents(np.array(frames))[:, 2] / rod.length
     beat = np.arange(ext.size)
-    ok = np.flatnonzero((beat >= 3) & (ext > WINDOW[0]) & (ext < WINDOW[1]))
+    inside = (ext > ORBIT_WINDOW[0]) & (ext < ORBIT_WINDOW[1])
+    ok = np.flatnonzero((beat >= 3) & inside)
     rate = float(np.polyfit(beat[ok], np.log(ext[ok]), 1)[0]) if ok.size >= 3 else None
-    return {"rate": rate, "fitted_beats": [int(ok[0]), int(ok[-1])] if ok.size else None,
-            "seconds": seconds, "extent_per_beat": [float(f"{x:.3g}") for x in ext]}
+    lin = np.flatnonzero(inside)
+    return {"seed": seed, "rate": rate,
+            "fitted_beats": [int(ok[0]), int(ok[-1])] if ok.size else None, "seconds": seconds,
+            "extent_per_beat": [float(f"{x:.3g}") for x in ext],
+            "linear_extent_per_beat": [float(f"{x:.3g}") for x in linear_ext],
+            "linear_vs_nonlinear_extent": float(np.max(np.abs(ext[lin] / linear_ext[lin] - 1)))
+            if lin.size else None}
 
 
 def main() -> None:
@@ -119,8 +147,13 @@ def main() -> None:
     p.add_argument("--runs", type=Path, default=Path("/work/runs/12/seeded"))
     p.add_argument("--orbit-beats", type=int, default=30)
     p.add_argument("--no-straight", action="store_true", help="only the run from the orbit")
+    p.add_argument("--leading", nargs="*", default=[],
+                   help="points (S,A) whose run from the orbit is seeded with the leading Floquet "
+                        "mode instead of random tilts")
     args = p.parse_args()
     from linear_map import compute, key, load
+
+    leading = {tuple(float(x) for x in p.split(",")) for p in args.leading}
 
     for point in args.points:
         s, a = (float(x) for x in point.split(","))
@@ -129,7 +162,8 @@ def main() -> None:
             compute([s], [a], 4.0, [200], 5)
             linear = load()[key(s, a, 4.0, 200)]
         floquet = math.log(linear["leading_multiplier"])
-        fo = orbit_rate(s, a, args.orbit_beats, args.steps_per_beat)
+        fo = orbit_rate(s, a, args.orbit_beats, args.steps_per_beat,
+                        seed="leading" if (s, a) in leading else "random")
         row = {"S": s, "A": a, "k_over_pi": 4.0, "floquet_rate_per_beat": floquet,
                "leading_multiplier": linear["leading_multiplier"], "stable": linear["stable"],
                "seconds_linear": linear["seconds"], "steps_per_beat": args.steps_per_beat,
