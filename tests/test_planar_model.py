@@ -18,7 +18,7 @@ from flagellum.config import ConfigError
 from flagellum.planar import periodic_orbit, planar_rod
 from flagellum.rod.kirchhoff import joint_strains
 from flagellum.simulation import build_stepper
-from flagellum.stability.check import _tilted_state
+from flagellum.stability.check import tilted_state
 
 
 def config(**extra):
@@ -38,7 +38,7 @@ def test_3d_solver_follows_the_planar_model():
     rod = planar_rod(cfg)
     orbit = periodic_orbit(rod, settle=1, max_periods=1)
     stepper = build_stepper(cfg)
-    state = _tilted_state(orbit, orbit.start, np.zeros(2 * rod.segments + 1))
+    state = tilted_state(orbit, orbit.start, np.zeros(2 * rod.segments + 1))
     quarter = 0.25 * orbit.period
     steps = 400
     for k in range(1, steps + 1):

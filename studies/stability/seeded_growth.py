@@ -88,7 +88,7 @@ def orbit_rate(s: float, a: float, beats: int, steps_per_beat: int, seed: str = 
     from flagellum.analysis.geometry import principal_extents
     from flagellum.simulation import build_stepper
     from flagellum.stability import stability_point
-    from flagellum.stability.check import _tilted_state
+    from flagellum.stability.check import tilted_state
     from flagellum.stability.linear import heights
 
     cfg = SimulationConfig(
@@ -115,7 +115,7 @@ def orbit_rate(s: float, a: float, beats: int, steps_per_beat: int, seed: str = 
         y = mono.matrix @ y
     linear_ext = principal_extents(planar)[:, 2] / rod.length
     stepper = build_stepper(cfg)
-    state = _tilted_state(orbit, orbit.start, y0)
+    state = tilted_state(orbit, orbit.start, y0)
     t0 = time.perf_counter()
     frames = [state.positions.copy()]
     for b in range(1, beats + 1):

@@ -19,7 +19,12 @@ from flagellum.simulation import build_stepper
 from flagellum.solver.stepper import RodState
 
 
-def _tilted_state(orbit: PeriodicOrbit, time: float, y: np.ndarray) -> RodState:
+def tilted_state(orbit: PeriodicOrbit, time: float, y: np.ndarray) -> RodState:
+    """The 3D solver's state (no history) of the planar beat at ``time`` tilted by ``y``.
+
+    ``q_n = q_z(θ_n) exp(α_n d1 + β_n d2)``, ``r_1 = (x_1, y_1, z_1)``, centres by the robot
+    arm; ``y = (z_1, α, β)`` of shape (2N + 1,).
+    """
     rod = orbit.rod
     n = rod.segments
     base = orbit.solution(time)
@@ -73,7 +78,7 @@ def solver_response(cfg: SimulationConfig, orbit: PeriodicOrbit, y0: np.ndarray,
     ends = []
     for sign in (1.0, -1.0):
         stepper = build_stepper(cfg)
-        state = _tilted_state(orbit, orbit.start, sign * epsilon * y0)
+        state = tilted_state(orbit, orbit.start, sign * epsilon * y0)
         for k in range(1, steps + 1):
             state, _ = stepper.advance(state, orbit.start + duration * k / steps)
         ends.append(_out_of_plane(state))
