@@ -33,6 +33,7 @@ def _root(
 from flagellum.cli import analyze as _analyze  # noqa: E402,F401
 from flagellum.cli import phasemap as _phasemap  # noqa: E402,F401
 from flagellum.cli import simulate as _simulate  # noqa: E402,F401
+from flagellum.cli import stability as _stability  # noqa: E402,F401
 from flagellum.cli import sweep as _sweep  # noqa: E402,F401
 from flagellum.cli import track as _track  # noqa: E402,F401
 from flagellum.cli import units as _units  # noqa: E402,F401
