@@ -11,6 +11,7 @@ import typer
 
 from flagellum.cli import app
 from flagellum.cli._errors import fail
+from flagellum.cli._output import atomic_output, check_output, write_failed
 
 
 @app.command()
@@ -49,10 +50,7 @@ def stability(
     if figure is not None:
         if figure.suffix.lower() != ".png":
             fail(f"--figure {figure} must end in .png", code=2)
-        if figure.exists() and not force:
-            fail(f"{figure} exists; pass --force to overwrite it", code=4)
-        if not figure.parent.exists():
-            fail(f"cannot write {figure}: the folder {figure.parent} does not exist", code=4)
+        check_output(figure, force=force)
     try:
         base = load_config(config).to_dict() if config is not None else {}
         fluid = dict(base.get("fluid", {}), model=model)
@@ -72,9 +70,10 @@ def stability(
 
         result, orbit, _, spectrum, history = result
         try:
-            mode_figure(result, orbit, spectrum, history, figure)
+            with atomic_output(figure) as partial:
+                mode_figure(result, orbit, spectrum, history, partial)
         except OSError as exc:
-            fail(f"cannot write {figure}: {exc}", code=4)
+            write_failed(figure, exc)
     if as_json:
         typer.echo(json.dumps(result, indent=2))
         return
