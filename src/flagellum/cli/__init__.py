@@ -33,6 +33,7 @@ def _root(
 from flagellum.cli import analyze as _analyze  # noqa: E402,F401
 from flagellum.cli import simulate as _simulate  # noqa: E402,F401
 from flagellum.cli import track as _track  # noqa: E402,F401
+from flagellum.cli import validate as _validate  # noqa: E402,F401
 
 
 def main() -> None:

@@ -1,0 +1,96 @@
+"""``flagellum validate NAME [--json] [-o FIG.png] [--force]``: the near-wall validations.
+
+Exit status: 0 done, 2 bad input (unknown NAME, a figure name not ending in .png),
+4 the figure cannot be written (it exists without ``--force``, or its folder does not
+exist or is not writable).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from flagellum.cli import app
+from flagellum.cli._errors import fail
+
+NAMES = ("doublet", "rod-drag", "wall-limits")
+
+
+def _summary_lines(result: dict[str, Any]) -> list[str]:
+    out = [f"{result['name']}: {result['description']}"]
+
+    def walk(prefix: str, value: Any) -> None:
+        if isinstance(value, dict):
+            for k, v in value.items():
+                walk(f"{prefix}{k}." if not prefix else f"{prefix}{k}.", v)
+        elif isinstance(value, list):
+            out.append(f"  {prefix[:-1]}: {len(value)} entries (see --json)")
+        else:
+            shown = f"{value:.6g}" if isinstance(value, float) else str(value)
+            out.append(f"  {prefix[:-1]} = {shown}")
+
+    walk("", result["summary"])
+    out += [f"note: {n}" for n in result["notes"]]
+    return out
+
+
+def _finite(value: Any) -> Any:
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _finite(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_finite(v) for v in value]
+    return value
+
+
+@app.command("validate")
+def validate_command(
+    name: Annotated[str, typer.Argument(help=f"Which validation: {', '.join(NAMES)}.")],
+    as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object.")] = False,
+    figure: Annotated[
+        Path | None, typer.Option("-o", "--output", help="Write the figure to this .png.")
+    ] = None,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing figure.")] = False,
+) -> None:
+    """Check the near-wall hydrodynamics on problems with known answers (both tensor sets)."""
+    if name not in NAMES:
+        fail(f"unknown validation {name!r}; allowed: {', '.join(NAMES)}", code=2)
+    if figure is not None:
+        if figure.suffix.lower() != ".png":
+            fail(f"figure {figure} must end in .png; got suffix {figure.suffix!r}", code=2)
+        if figure.exists() and not force:
+            fail(f"figure {figure} exists; pass --force to overwrite it", code=4)
+        folder = figure.parent if str(figure.parent) else Path(".")
+        if not folder.is_dir() or not os.access(folder, os.W_OK):
+            fail(f"cannot write figure {figure}: the folder {folder} does not exist or is "
+                 "not writable", code=4)
+    from threadpoolctl import threadpool_limits
+
+    from flagellum.validation import run_validation
+
+    with threadpool_limits(limits=1, user_api="blas"):
+        result = run_validation(name)
+    if figure is not None:
+        from flagellum.validation.figures import validation_figure
+
+        tmp = figure.with_name(figure.name + ".tmp")
+        try:
+            validation_figure(result, tmp)
+            os.replace(tmp, figure)
+        except OSError as exc:
+            tmp.unlink(missing_ok=True)
+            fail(f"cannot write figure {figure}: {exc.strerror or exc}", code=4)
+    if as_json:
+        sys.stdout.write(json.dumps(_finite(result), allow_nan=False) + "\n")
+    else:
+        for line in _summary_lines(result):
+            typer.echo(line)
+        if figure is not None:
+            typer.echo(f"figure: {figure}")

@@ -1,0 +1,134 @@
+"""The twisted doublet above a wall (Swan & Brady 2007; thesis appendix 10.1, fig. 10.3).
+
+Two spheres of radius ``a`` at height ``h`` above the wall ``z = 0``, centres
+``(∓r/2, 0, h)``, carry torques ``±T e_x`` along their line of centres (sphere 1 ``+T``,
+sphere 2 ``-T``) and no forces. In free space each sphere only spins about ``e_x`` (the
+couplings ``M^tr`` of a torque along the line of centres vanish by symmetry); above a wall
+each sphere also translates along ``±e_y``, so the doublet turns about ``e_z`` at
+``Ω = (U_y,2 − U_y,1)/r = 2U_y/r``. We report ``8πμa³Ω/T`` at the force–torque level
+(no stresslet, no lubrication), from :func:`flagellum.hydro.mobility_matrix`.
+
+Known answers used by the tests: ``Ω = 0`` in free space (symmetry); ``Ω → 0`` as
+``h → ∞``; and for ``r → ∞`` the pair terms vanish and
+``8πμa³Ω/T → a⁵/(4 h⁴ r)``, twice the single-sphere wall coupling
+``a²/(64πμh⁴)`` (Goldman, Cox & Brenner 1967: ``(3/32)(a/h)⁴/(6πμa²)``) over ``r``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from flagellum.hydro import mobility_matrix
+
+__all__ = ["CASES", "DOUBLET_HEIGHTS", "DOUBLET_SEPARATIONS", "doublet_rotation_rate",
+           "doublet_validation"]
+
+#: Heights h/a of the table (from just above 1, the spheres touching the wall, to 10).
+DOUBLET_HEIGHTS: tuple[float, ...] = (1.001, 1.05, 1.1, 1.2, 1.3, 1.5, 1.75, 2.0, 2.5, 3.0,
+                                      4.0, 5.0, 7.0, 10.0)
+#: (tensors, radius) of the table: both couplings on the thesis filament's a = 0.01, and the
+#: authors' also on a = 1, where their a-dependent mistake hides (only the sign is wrong).
+CASES: tuple[tuple[str, float], ...] = (("swan-brady", 0.01), ("authors", 0.01),
+                                        ("authors", 1.0))
+#: Separations r/a of the table (2 = touching spheres).
+DOUBLET_SEPARATIONS: tuple[float, ...] = (2.0, 2.3, 3.0, 4.0, 6.0, 8.0, 12.0)
+
+
+def doublet_rotation_rate(h_over_a: float, r_over_a: float, *, tensors: str = "swan-brady",
+                          wall: bool = True, radius: float = 0.01) -> float:
+    """Normalised rotation rate ``8πμa³Ω/T`` of the twisted doublet.
+
+    Parameters
+    ----------
+    h_over_a : float
+        Height of both centres above the wall over the radius, ``>= 1``.
+    r_over_a : float
+        Centre-to-centre separation over the radius, ``> 0``.
+    tensors : {"swan-brady", "authors"}
+        Which couplings (see ``docs/hydrodynamics.md``).
+    wall : bool
+        ``False``: the same two spheres in free space (the rate is then zero).
+    radius : float
+        Sphere radius a (length); default the thesis filament's 0.01. The correct rate
+        does not depend on it; the authors' does (their couplings mix ``a`` and ``a²``).
+
+    Returns
+    -------
+    float
+        ``8πμa³Ω/T`` (dimensionless); positive when the doublet turns in the sense of
+        ``+e_z`` with sphere 1 (at ``x = -r/2``) twisted by ``+T e_x``.
+    """
+    a = float(radius)
+    mu = 1.0
+    r = float(r_over_a) * a
+    pos = np.array([[-0.5 * r, 0.0, h_over_a * a], [0.5 * r, 0.0, h_over_a * a]])
+    m = mobility_matrix(pos, a, mu, wall=wall, tensors=tensors)
+    ft = np.zeros(12)
+    ft[3] = 1.0  # T on sphere 1 along +x
+    ft[9] = -1.0  # T on sphere 2 along -x
+    v = m @ ft
+    omega = (v[7] - v[1]) / r
+    return float(8.0 * np.pi * mu * a**3 * omega)
+
+
+def doublet_validation() -> dict[str, Any]:
+    """The doublet table for both tensor sets, with its summary.
+
+    Returns
+    -------
+    dict
+        ``rows``: one per (tensors, radius, r/a, h/a) of :data:`CASES` with ``h_over_a``,
+        ``r_over_a``, ``rotation_rate`` (``8πμa³Ω/T``) and ``free_space_rotation_rate``
+        (0 expected); ``summary``: per case the largest ``|rate|`` and where, and the
+        height below which ``|rate| > 0.01`` at ``r = 2a``.
+    """
+    rows = []
+    for tensors, radius in CASES:
+        for r in DOUBLET_SEPARATIONS:
+            for h in DOUBLET_HEIGHTS:
+                rows.append({
+                    "tensors": tensors,
+                    "radius": radius,
+                    "h_over_a": h,
+                    "r_over_a": r,
+                    "rotation_rate": doublet_rotation_rate(h, r, tensors=tensors,
+                                                           radius=radius),
+                    "free_space_rotation_rate": doublet_rotation_rate(
+                        h, r, tensors=tensors, wall=False, radius=radius),
+                })
+    summary: dict[str, Any] = {}
+    for tensors, radius in CASES:
+        mine = [row for row in rows if row["tensors"] == tensors and row["radius"] == radius]
+        peak = max(mine, key=lambda row: abs(row["rotation_rate"]))
+        touching = [row for row in mine if row["r_over_a"] == 2.0
+                    and abs(row["rotation_rate"]) > 0.01]
+        summary[f"{tensors}_a{radius:g}"] = {
+            "peak_rotation_rate": peak["rotation_rate"],
+            "peak_at_h_over_a": peak["h_over_a"],
+            "peak_at_r_over_a": peak["r_over_a"],
+            "rate_above_0.01_below_h_over_a_at_r_2a": max(row["h_over_a"] for row in touching)
+            if touching else None,
+            "max_abs_free_space_rate": max(abs(row["free_space_rotation_rate"]) for row in mine),
+        }
+    return {
+        "name": "doublet",
+        "description": "rotation rate 8πμa³Ω/T of two spheres twisted by opposite torques "
+                       "along their line of centres, at height h above a wall, separation r "
+                       "(force–torque level, no stresslet or lubrication)",
+        "rows": rows,
+        "summary": summary,
+        "notes": [
+            "Swan & Brady (2007) publish this curve (with stresslet and lubrication) only as "
+            "a figure (thesis fig. 10.2); no table was available, so the tests check the "
+            "exact limits instead: zero in free space, zero as h → ∞, and a⁵/(4h⁴r) as "
+            "r → ∞ (the single-sphere coupling of Goldman, Cox & Brenner 1967).",
+            "Thesis fig. 10.3 (F-T): the rate saturates at about 0.11 close to the wall. "
+            "The correct rate does not depend on a. The authors' does (their couplings mix a "
+            "and a²): on a = 1 only its sign is wrong (peak -0.108, the thesis's 'about "
+            "0.11' in size), on the filament's a = 0.01 it is more than 1000 times too "
+            "large.",
+            "The stresslet level is not implemented.",
+        ],
+    }
