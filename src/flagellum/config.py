@@ -62,6 +62,12 @@ beat). The key names below are a public contract.
         position stays below ``error_tolerance · L``; ``dt``/``steps_per_beat`` set the
         first step, frames come from ``[output] per_beat`` (required), and ``steps``
         cannot be used (give ``beat_cycles``).
+    ``settle_beats`` (int >= 2, optional) and ``settle_tolerance`` (float > 0, default 0.01)
+        Near a wall only: stop the run once the swimmer has settled, i.e. the beat
+        averages of its centroid height over the last ``settle_beats`` complete beats
+        lie within ``settle_tolerance · L`` of each other (max − min). The run file's
+        ``status`` then reads ``stopped: settled ...`` (the 2a wall stop reads
+        ``stopped: segment ... reached height ...``). Needs a driving period.
     ``driving_time`` (``"start"`` or ``"end"``; default ``"start"``, or ``"end"`` when
     ``adaptive``)
         Evaluate the active moments at the start of each step, as the reference
@@ -85,6 +91,20 @@ beat). The key names below are a public contract.
         from 0, negative values from the end (-1: the last frame). Time starts again
         at 0 with no step history. The run file must have the same number of segments
         and spacing. A relative path is relative to the working directory.
+    ``pitch_deg`` (float in [-90, 90], optional) and ``roll_deg`` (float in
+    [-180, 180], optional)
+        Starting pose (degrees). ``roll_deg`` turns the swimmer about its body axis
+        (head to tail), carrying the beat plane with it (0: the beat plane of a
+        d3-driven rod parallel to the wall, 90: perpendicular to it); ``pitch_deg``
+        then tilts the body axis about the lab ``y`` axis, positive with the head
+        (segment 0, which leads) towards the wall. The head stays at ``[fluid]
+        wall_height``. With ``start_from`` they need ``align = true``.
+    ``align`` (bool, default false; only with ``start_from``)
+        Move the frame of the earlier run rigidly into the straight rod's pose before
+        ``roll_deg`` and ``pitch_deg``: its long axis (head to tail) along ``+x``, the
+        normal of its best-fit plane along ``+z`` (on the side of the mean d3), its
+        head at ``(0, 0, wall_height or 0)``. This places a swimmer that reached its
+        free-space beat near the wall.
 
 ``[solver]``
     ``tolerance`` (float > 0, default 1e-6)
@@ -138,6 +158,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError, model_validator
 __all__ = [
     "DEFAULT_BEAT_CYCLES",
     "DEFAULT_DT",
+    "DEFAULT_SETTLE_TOLERANCE",
     "DEFAULT_STEPS_PER_BEAT",
     "ConfigError",
     "DrivingConfig",
@@ -165,6 +186,10 @@ DEFAULT_STEPS_PER_BEAT: int = 60
 #: Run length (periods of the fastest driving component) when neither
 #: ``[time] steps`` nor ``[time] beat_cycles`` is given.
 DEFAULT_BEAT_CYCLES: float = 1.0
+
+#: Default ``[time] settle_tolerance``: the beat-averaged centroid height may vary by this
+#: many filament lengths over ``settle_beats`` beats for the swimmer to count as settled.
+DEFAULT_SETTLE_TOLERANCE: float = 0.01
 
 #: Relative tolerance within which ``beat_cycles · period / dt`` counts as an
 #: integer number of steps.
@@ -455,6 +480,15 @@ def _norm_time(d: Mapping[str, Any]) -> dict[str, Any]:
         out["error_tolerance"] = _pos_float(s, "error_tolerance", d["error_tolerance"])
     if d.get("driving_time") is not None:
         out["driving_time"] = _choice(s, "driving_time", d["driving_time"], ("start", "end"))
+    if d.get("settle_beats") is not None:
+        out["settle_beats"] = _pos_int(s, "settle_beats", d["settle_beats"], 2,
+                                       what="complete beats the height must stay steady over")
+    if d.get("settle_tolerance") is not None:
+        if out.get("settle_beats") is None:
+            raise ConfigError("[time] settle_tolerance needs [time] settle_beats (over how "
+                              "many beats the height must be steady).", "[time] settle_tolerance")
+        out["settle_tolerance"] = _pos_float(s, "settle_tolerance", d["settle_tolerance"],
+                                             what="filament lengths")
     return out
 
 
@@ -481,6 +515,29 @@ def _norm_initial(d: Mapping[str, Any]) -> dict[str, Any]:
             raise ConfigError("[initial] start_frame needs [initial] start_from (the run file "
                               "whose frame to start from).", "[initial] start_frame")
         out["start_frame"] = _as_int(s, "start_frame", d["start_frame"])
+    for name, limit in (("pitch_deg", 90.0), ("roll_deg", 180.0)):
+        if d.get(name) is not None:
+            value = _as_float(s, name, d[name])
+            if not -limit <= value <= limit:
+                key = _key(s, name)
+                raise ConfigError(f"{key} = {_fmt(d[name])} must lie in [-{limit:g}, "
+                                  f"{limit:g}] (degrees).", key)
+            out[name] = value
+    if d.get("align") is not None:
+        value = d["align"]
+        if not isinstance(value, bool | np.bool_):
+            raise ConfigError(f"[initial] align = {_fmt(value)} must be true or false, not "
+                              f"{_type_name(value)}.", "[initial] align")
+        if out.get("start_from") is None:
+            raise ConfigError("[initial] align needs [initial] start_from (the run whose "
+                              "frame to move into place).", "[initial] align")
+        out["align"] = bool(value)
+    posed = [n for n in ("pitch_deg", "roll_deg") if out.get(n) is not None]
+    if posed and out.get("start_from") is not None and not out.get("align"):
+        key = _key(s, posed[0])
+        raise ConfigError(f"{key} with [initial] start_from needs [initial] align = true: the "
+                          "pose is measured from the aligned frame (long axis along x, best-"
+                          "fit plane parallel to the wall).", key)
     return out
 
 
@@ -710,6 +767,12 @@ class TimeConfig(_Section):
         end, the time the implicit equations hold at (second order). Resolved by
         :class:`SimulationConfig`: ``"start"`` for fixed steps, ``"end"`` for
         adaptive ones.
+    settle_beats : int or None
+        Stop near a wall once the beat-averaged centroid height is steady over this many
+        complete beats (``None``: no settle stop).
+    settle_tolerance : float or None
+        Steadiness of the settle stop (max − min of the beat averages, in filament
+        lengths); ``None`` means :data:`DEFAULT_SETTLE_TOLERANCE`.
     """
 
     _section: ClassVar[str] = "time"
@@ -721,6 +784,8 @@ class TimeConfig(_Section):
     adaptive: bool = False
     error_tolerance: float = 1e-4
     driving_time: Literal["start", "end"] | None = None
+    settle_beats: int | None = None
+    settle_tolerance: float | None = None
 
 
 class InitialConfig(_Section):
@@ -736,6 +801,10 @@ class InitialConfig(_Section):
         Run file to start from (a frame of it instead of the straight rod).
     start_frame : int or None
         Frame of ``start_from`` (negative: from the end); ``None`` means the last.
+    pitch_deg, roll_deg : float or None
+        Starting pose (degrees): head towards the wall, and roll about the body axis.
+    align : bool or None
+        With ``start_from``: move the frame into the straight rod's pose first.
     """
 
     _section: ClassVar[str] = "initial"
@@ -744,6 +813,9 @@ class InitialConfig(_Section):
     seed: int = 0
     start_from: str | None = None
     start_frame: int | None = None
+    pitch_deg: float | None = None
+    roll_deg: float | None = None
+    align: bool | None = None
 
 
 class SolverConfig(_Section):
@@ -891,6 +963,11 @@ class SimulationConfig(BaseModel):
                               f"radius = {_fmt(2.0 * fil.radius)}; the first segment must be "
                               f"at least one diameter above the wall at z = 0.", key)
 
+        if tim.settle_beats is not None and flu.wall_height is None:
+            raise ConfigError("[time] settle_beats needs a wall ([fluid] wall_height): it stops "
+                              "the run once the height above the wall is steady.",
+                              "[time] settle_beats")
+
         with np.errstate(over="ignore"):
             omega = float(np.float64(max(drv.S)) ** 4 * fil.bending_stiffness / (
                 flu.viscosity * (fil.segments * fil.spacing) ** 4))
@@ -902,6 +979,7 @@ class SimulationConfig(BaseModel):
                    f"{_fmt(drv.S)} are zero (or so small that S⁴ K_B / (μ L⁴) is zero)")
             for s_name, k_name, v in (("time", "beat_cycles", tim.beat_cycles),
                                       ("time", "steps_per_beat", tim.steps_per_beat),
+                                      ("time", "settle_beats", tim.settle_beats),
                                       ("output", "per_beat", out.per_beat)):
                 if v is not None:
                     key = _key(s_name, k_name)

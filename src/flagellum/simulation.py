@@ -33,10 +33,12 @@ from flagellum.config import ConfigError, SimulationConfig
 from flagellum.driving import TravellingWave
 from flagellum.hydro import make_hydrodynamics
 from flagellum.io import Checkpoint, TrajectoryWriter, read_checkpoint
+from flagellum.pose import align_frame, pose_matrix, robot_arm, rotate_quaternions
 from flagellum.rod.kirchhoff import RodParameters
-from flagellum.rotations import exp_map_many, frames, quat_mul_many
+from flagellum.rotations import exp_map_many, quat_mul_many
 from flagellum.solver.control import make_control
 from flagellum.solver.stepper import RodState, StepFailure, Stepper
+from flagellum.stops import SettleMonitor
 
 if TYPE_CHECKING:  # xarray is imported when a dataset is made (it costs 0.25 s at start-up)
     import xarray as xr
@@ -120,7 +122,9 @@ def initial_state(cfg: SimulationConfig) -> RodState:
     ``α, β`` independent and uniform in ``±perturbation`` (radians), drawn from
     ``numpy.random.default_rng(seed)`` (α for all segments, then β); the centres follow
     from the robot arm. ``perturbation = 0`` on the straight rod gives the exactly
-    straight, planar start.
+    straight, planar start. ``[initial] align`` first moves a ``start_from`` frame into the
+    straight rod's pose, and ``pitch_deg``/``roll_deg`` then turn the body rigidly about
+    its head (:mod:`flagellum.pose`), before the perturbation.
 
     Raises
     ------
@@ -136,6 +140,12 @@ def initial_state(cfg: SimulationConfig) -> RodState:
         quats[:, 0] = 1.0
     else:
         first, quats = start_frame(cfg)
+        if cfg.initial.align:
+            first, quats = align_frame(quats, f.spacing, cfg.fluid.wall_height or 0.0)
+    posed = cfg.initial.pitch_deg is not None or cfg.initial.roll_deg is not None
+    if posed:  # rigid rotation about the head (flagellum.pose)
+        quats = rotate_quaternions(pose_matrix(cfg.initial.pitch_deg or 0.0,
+                                               cfg.initial.roll_deg or 0.0), quats)
     p = cfg.initial.perturbation
     if p > 0.0:
         rng = np.random.default_rng(cfg.initial.seed)
@@ -147,17 +157,15 @@ def initial_state(cfg: SimulationConfig) -> RodState:
         about_d2[:, 1] = beta
         tilts = quat_mul_many(exp_map_many(about_d1), exp_map_many(about_d2))
         quats = quat_mul_many(quats, tilts)
-    tangents = frames(quats)[:, :, 0]
-    pos = np.empty((n, 3))
-    pos[0] = first
-    pos[1:] = pos[0] + np.cumsum(0.5 * f.spacing * (tangents[:-1] + tangents[1:]), axis=0)
+    pos = robot_arm(first, quats, f.spacing)
     # a frame of another run is refused below 2a; the straight rod starts at wall_height
     # >= 2a (checked with the configuration), and a seeded dip below it stops the run
-    from_run = cfg.wall and cfg.initial.start_from is not None
+    from_run = cfg.wall and (cfg.initial.start_from is not None or posed)
     below = below_wall_limit(pos, f.radius) if from_run else None
     if below is not None:
         low, z = below
-        key = "[initial] start_from"
+        key = "[initial] start_from" if cfg.initial.start_from is not None else \
+            "[initial] pitch_deg"
         raise ConfigError(f"{key}: segment {low} of the starting frame is at height {z:.4g}, "
                           f"below 2a = {2.0 * f.radius:.4g} from the wall (the limit of "
                           "validity of the wall hydrodynamics).", key)
@@ -379,6 +387,7 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         writer.add(state, 0, 0)
     retries_since_frame = 0
     status = "running"
+    settle = _settle_monitor(cfg, writer)
 
     def _checkpoint() -> Checkpoint:
         inverse, inverse_step, stale = stepper.jacobian_state()
@@ -414,6 +423,12 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
                 retries_since_frame = 0
                 if to_file and writer.due():
                     writer.commit(_checkpoint(), status)
+                if settle is not None:
+                    settle.add(state.time, state.positions)
+                    settled = settle.settled(state.time)
+                    if settled is not None:
+                        status = settled
+                        break
             if progress is not None:
                 progress(control.fraction(state), state.time, state.step)
             below = below_wall_limit(state.positions, cfg.filament.radius) if cfg.wall else None
@@ -439,6 +454,21 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         writer.commit(_checkpoint(), status)
         return RunResult(status, writer.frames, state.step, target)
     return RunResult(status, writer.frames, state.step, None, _dataset(writer, attrs, status))
+
+
+def _settle_monitor(cfg: SimulationConfig, writer: TrajectoryWriter) -> SettleMonitor | None:
+    """The settle stop of ``[time] settle_beats`` (None without it), fed the saved frames."""
+    from flagellum.config import DEFAULT_SETTLE_TOLERANCE
+
+    beats = cfg.time.settle_beats
+    if beats is None or cfg.beat_period is None:
+        return None
+    tol = cfg.time.settle_tolerance or DEFAULT_SETTLE_TOLERANCE
+    monitor = SettleMonitor(beats, tol * cfg.length, cfg.beat_period, cfg.length)
+    saved = writer.arrays()
+    for t, pos in zip(saved["time"], saved["position"], strict=True):
+        monitor.add(float(t), pos)
+    return monitor
 
 
 def _dataset(writer: TrajectoryWriter, attrs: dict, status: str) -> xr.Dataset:

@@ -34,6 +34,7 @@ from flagellum.cli import analyze as _analyze  # noqa: E402,F401
 from flagellum.cli import simulate as _simulate  # noqa: E402,F401
 from flagellum.cli import track as _track  # noqa: E402,F401
 from flagellum.cli import validate as _validate  # noqa: E402,F401
+from flagellum.cli import wall as _wall  # noqa: E402,F401
 
 
 def main() -> None:
