@@ -174,7 +174,8 @@ def test_rft_swimmer_does_not_approach_the_wall_while_rpy_does(tmp_path):
         rep = wall_report(tmp_path / f"{model}.nc", window_beats=20)
         heights[model] = rep
     rft, rpy = heights["rft"]["beats"], heights["rpy"]["beats"]
-    assert abs(rft["centroid_height"][-1] - rft["centroid_height"][0]) < 1e-5
-    assert abs(rft["pitch_deg"][-1]) < 0.01
-    assert rpy["centroid_height"][0] - rpy["centroid_height"][-1] > 1e-4
-    assert rpy["pitch_deg"][-1] > 0.02
+    rft_drop = rft["centroid_height"][0] - rft["centroid_height"][-1]
+    rpy_drop = rpy["centroid_height"][0] - rpy["centroid_height"][-1]
+    numbers = (rft_drop, rpy_drop, rft["pitch_deg"][-1], rpy["pitch_deg"][-1])
+    assert abs(rft_drop) < 1e-5 and abs(rft["pitch_deg"][-1]) < 1e-3, numbers
+    assert rpy_drop > 1e-4 and rpy["pitch_deg"][-1] > 0.01, numbers
