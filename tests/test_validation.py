@@ -187,3 +187,16 @@ def test_cli_validate_bad_input(tmp_path) -> None:
     assert out.exit_code == 2
     out = runner.invoke(app, ["validate", "doublet", "-o", str(tmp_path / "no" / "x.png")])
     assert out.exit_code == 4
+
+
+@pytest.mark.slow
+def test_wall_limits_summary_states_the_limits() -> None:
+    result = run_validation("wall-limits")
+    row = result["rows"][0]
+    assert {"tensors", "configuration", "h_over_a", "min_eigenvalue"} <= row.keys()
+    summary = result["summary"]
+    assert set(summary["smallest_spd_h_over_a"]["swan-brady"].values()) == {1.0}
+    assert set(summary["smallest_spd_h_over_a"]["authors"].values()) == {None}
+    assert all(v["min_eigenvalue"] < 0
+               for v in summary["most_negative_eigenvalue"]["authors"].values())
+    assert all(v["rpy_swan-brady"] < 1e-6 for v in summary["far_wall"].values())
