@@ -528,7 +528,7 @@ def _norm_initial(d: Mapping[str, Any]) -> dict[str, Any]:
         if not isinstance(value, bool | np.bool_):
             raise ConfigError(f"[initial] align = {_fmt(value)} must be true or false, not "
                               f"{_type_name(value)}.", "[initial] align")
-        if out.get("start_from") is None:
+        if value and out.get("start_from") is None:
             raise ConfigError("[initial] align needs [initial] start_from (the run whose "
                               "frame to move into place).", "[initial] align")
         out["align"] = bool(value)
