@@ -452,7 +452,10 @@ def compute(
             f"{MIN_FRAMES} (and about ten beat cycles for every number to be meaningful)."
         )
     run_status = _run_status(traj.attrs)
-    if run_status != "completed":
+    settled = run_status.startswith("stopped: settled")
+    if settled:
+        notes.append(f"the run stopped as asked once the swimmer had settled ({run_status})")
+    elif run_status != "completed":
         notes.append(
             f"the run ended early ({run_status}): everything here describes only the "
             "frames before it stopped, not the beat the run was meant to reach"
@@ -824,7 +827,7 @@ def compute(
             "time_end_s": float(t[-1]) * physical["time_scale_s"],
         })
     reason = result.reason
-    if run_status != "completed":
+    if run_status != "completed" and not settled:
         reason = f"{reason}; but the run ended early ({run_status.split(':')[0]}), see notes"
     report = {
         "source": traj.source,

@@ -37,6 +37,8 @@ from flagellum.cli import stability as _stability  # noqa: E402,F401
 from flagellum.cli import sweep as _sweep  # noqa: E402,F401
 from flagellum.cli import track as _track  # noqa: E402,F401
 from flagellum.cli import units as _units  # noqa: E402,F401
+from flagellum.cli import validate as _validate  # noqa: E402,F401
+from flagellum.cli import wall as _wall  # noqa: E402,F401
 
 
 def main() -> None:

@@ -11,6 +11,7 @@ import typer
 from flagellum.cli import app
 from flagellum.cli._errors import EXIT_BAD_INPUT, EXIT_CANNOT_WRITE, EXIT_EARLY_STOP, fail
 from flagellum.cli._output import check_output, interrupted, write_failed
+from flagellum.stops import stop_reason
 
 
 def _progress_bar(period: float | None):
@@ -106,7 +107,8 @@ def simulate(
         interrupted(f"every saved step is in {output}; continue with --resume", how=str(exc))
     except OSError as exc:  # the disk filled up, the folder went away...
         write_failed(output, exc)
-    if not result.completed:  # stopped at the wall, or failed to converge: status says why
+    settled = stop_reason(result.status) == "settled"  # the optional settle stop: as asked
+    if not result.completed and not settled:  # wall contact, or no convergence: status says why
         fail(f"the run ended early: {result.status}. The {result.frames} frames computed are "
              f"in {output} (its status attribute says why).", code=EXIT_EARLY_STOP)
     typer.echo(f"{result.status}: {result.steps} steps, {result.frames} frames written to "
