@@ -99,6 +99,14 @@ beat). The key names below are a public contract.
         depend on it.
     ``max_retries`` (int >= 0, default 6)
         How many times a failed step is halved into sub-steps.
+    ``method`` (``"flagellum"`` or ``"reference"``, default ``"flagellum"``)
+        ``"flagellum"``: our solver (the settings above). ``"reference"``: a replica of
+        the published solver, step for step (:mod:`flagellum.solver.reference`): its
+        initial guess and approximate Jacobian, rebuilt every step, bad Broyden, and a
+        step accepted anyway after ``max_iterations + 1`` iterations (recorded in the
+        run file's ``unconverged``). It uses fixed steps with the driving at the start
+        of each step, never retries (``max_retries`` does not apply) and builds its own
+        Jacobian (``jacobian = "local"`` is an error with it).
 
 ``[output]``
     ``every`` (int >= 1, default 1) or ``per_beat`` (int >= 1)
@@ -484,6 +492,23 @@ def _norm_initial(d: Mapping[str, Any]) -> dict[str, Any]:
     return out
 
 
+SOLVER_METHODS = ("flagellum", "reference")
+
+
+def _check_reference_method(tim: TimeConfig, sol: SolverConfig) -> None:
+    """Settings the replica of the published solver cannot honour are errors."""
+    why = '[solver] method = "reference" (the published solver: fixed steps, driving at the ' \
+          "start of each step, its own Jacobian)"
+    if tim.adaptive:
+        raise ConfigError(f"[time] adaptive = true cannot be used with {why}.", "[time] adaptive")
+    if tim.driving_time != "start":
+        raise ConfigError(f'[time] driving_time = "{tim.driving_time}" cannot be used with {why}; '
+                          'use "start".', "[time] driving_time")
+    if sol.jacobian != "full":
+        raise ConfigError(f'[solver] jacobian = "{sol.jacobian}" cannot be used with {why}; '
+                          "leave it out.", "[solver] jacobian")
+
+
 def _norm_solver(d: Mapping[str, Any]) -> dict[str, Any]:
     s = "solver"
     out: dict[str, Any] = {}
@@ -495,6 +520,8 @@ def _norm_solver(d: Mapping[str, Any]) -> dict[str, Any]:
         out["jacobian"] = _choice(s, "jacobian", d["jacobian"], ("full", "local"))
     if "max_retries" in d:
         out["max_retries"] = _pos_int(s, "max_retries", d["max_retries"], 0)
+    if "method" in d:
+        out["method"] = _choice(s, "method", d["method"], SOLVER_METHODS)
     return out
 
 
@@ -760,6 +787,8 @@ class SolverConfig(_Section):
         Jacobian used by the iteration.
     max_retries : int
         How many times a failed step is halved into sub-steps, >= 0.
+    method : {"flagellum", "reference"}
+        Our solver, or the replica of the published one (:mod:`flagellum.solver.reference`).
     """
 
     _section: ClassVar[str] = "solver"
@@ -768,6 +797,7 @@ class SolverConfig(_Section):
     max_iterations: int | None = None
     jacobian: Literal["full", "local"] = "full"
     max_retries: int = 6
+    method: Literal["flagellum", "reference"] = "flagellum"
 
 
 class OutputConfig(_Section):
@@ -929,6 +959,8 @@ class SimulationConfig(BaseModel):
 
         if sol.max_iterations is None:
             sol = sol.model_copy(update={"max_iterations": 5 * fil.segments})
+        if sol.method == "reference":
+            _check_reference_method(tim, sol)
         sec["time"] = tim
         sec["solver"] = sol
         return sec

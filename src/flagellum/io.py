@@ -49,6 +49,9 @@ class Checkpoint:
         Frames in the file, the initial one included.
     control : dict
         The step controller's state (:mod:`flagellum.solver.control`).
+    unconverged_since_frame : int
+        Steps accepted without meeting the tolerance since the last saved frame (counted
+        into the next frame's ``unconverged``).
     """
 
     state: RodState
@@ -57,6 +60,7 @@ class Checkpoint:
     stale: bool
     frames: int
     control: dict
+    unconverged_since_frame: int = 0
 
 
 class TrajectoryWriter:
@@ -85,6 +89,7 @@ class TrajectoryWriter:
         self._quaternion: list[np.ndarray] = []
         self._iterations: list[int] = []
         self._retries: list[int] = []
+        self._unconverged: list[int] = []
         self._step: list[int] = []
         self._last_commit = -np.inf
         self._last_cost = 0.0
@@ -103,21 +108,25 @@ class TrajectoryWriter:
             self._quaternion = list(np.asarray(f["quaternion"][:]))
             self._iterations = [int(i) for i in f["iterations"][:]]
             self._retries = [int(i) for i in f["retries"][:]]
+            self._unconverged = ([int(i) for i in f["unconverged"][:]] if "unconverged"
+                                 in f.variables else [0] * len(self._retries))
             self._step = [int(i) for i in f["step"][:]]
         self._committed = len(self._time)
 
-    def add(self, state: RodState, iterations: int, retries: int) -> None:
-        """Collect the frame of ``state``."""
+    def add(self, state: RodState, iterations: int, retries: int, unconverged: int = 0) -> None:
+        """Collect the frame of ``state`` (``unconverged``: steps accepted unconverged since
+        the previous frame)."""
         self._time.append(float(state.time))
         self._position.append(state.positions.copy())
         self._quaternion.append(state.quaternions.copy())
         self._iterations.append(int(iterations))
         self._retries.append(int(retries))
+        self._unconverged.append(int(unconverged))
         self._step.append(int(state.step))
 
     def arrays(self) -> dict[str, np.ndarray]:
         """The collected frames as arrays: ``time`` (T,), ``position`` (T, N, 3),
-        ``quaternion`` (T, N, 4), ``iterations``, ``retries``, ``step`` (T,)."""
+        ``quaternion`` (T, N, 4), ``iterations``, ``retries``, ``unconverged``, ``step`` (T,)."""
         n = self.segments
         return {
             "time": np.asarray(self._time, dtype=float),
@@ -125,6 +134,7 @@ class TrajectoryWriter:
             "quaternion": np.asarray(self._quaternion, dtype=float).reshape(-1, n, 4),
             "iterations": np.asarray(self._iterations, dtype=np.int32),
             "retries": np.asarray(self._retries, dtype=np.int32),
+            "unconverged": np.asarray(self._unconverged, dtype=np.int32),
             "step": np.asarray(self._step, dtype=np.int64),
         }
 
@@ -158,6 +168,9 @@ class TrajectoryWriter:
                       long_name="Broyden iterations of the step that produced the frame")
             _variable(f, "retries", ("time",), a["retries"],
                       long_name="step halvings since the previous frame")
+            _variable(f, "unconverged", ("time",), a["unconverged"],
+                      long_name="steps accepted without meeting the tolerance since the "
+                                "previous frame")
             _variable(f, "step", ("time",), a["step"], long_name="number of steps taken")
             for key, value in attrs.items():
                 f.attrs[key] = value
@@ -188,6 +201,7 @@ def _write_checkpoint(f, cp: Checkpoint) -> None:
     g.attrs["previous_step"] = float(s.previous_step)
     g.attrs["frames"] = int(cp.frames)
     g.attrs["jacobian_stale"] = int(cp.stale)
+    g.attrs["unconverged_since_frame"] = int(cp.unconverged_since_frame)
     n = s.positions.shape[0]
     g.dimensions = {"n": n, "joint": n - 1, "three": 3, "four": 4, "unknown": 6 * n}
     for name in RodState.ARRAYS:
@@ -245,5 +259,7 @@ def read_checkpoint(path: str | os.PathLike[str]) -> tuple[Checkpoint, dict]:
         control = {k[len("control_"):]: g.attrs[k] for k in g.attrs if k.startswith("control_")}
         cp = Checkpoint(state=state, inverse=inverse, inverse_step=float(g.attrs["inverse_step"]),
                         stale=bool(int(g.attrs["jacobian_stale"])), frames=int(g.attrs["frames"]),
-                        control=control)
+                        control=control,
+                        unconverged_since_frame=int(g.attrs["unconverged_since_frame"])
+                        if "unconverged_since_frame" in g.attrs else 0)
     return cp, attrs

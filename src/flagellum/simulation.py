@@ -36,6 +36,7 @@ from flagellum.io import Checkpoint, TrajectoryWriter, read_checkpoint
 from flagellum.rod.kirchhoff import RodParameters
 from flagellum.rotations import exp_map_many, frames, quat_mul_many
 from flagellum.solver.control import make_control
+from flagellum.solver.reference import ReferenceStepper
 from flagellum.solver.stepper import RodState, StepFailure, Stepper
 
 if TYPE_CHECKING:  # xarray is imported when a dataset is made (it costs 0.25 s at start-up)
@@ -94,13 +95,18 @@ def build_driving(cfg: SimulationConfig) -> TravellingWave:
     )
 
 
-def build_stepper(cfg: SimulationConfig) -> Stepper:
+def build_stepper(cfg: SimulationConfig) -> Stepper | ReferenceStepper:
     """The stepper (rod, hydrodynamics, driving, solver settings) of a configuration."""
     f = cfg.filament
     hydro = make_hydrodynamics(
         cfg.fluid.model, radius=f.radius, viscosity=cfg.fluid.viscosity, spacing=f.spacing,
         length=cfg.length, wall=cfg.wall, tensors=cfg.fluid.tensors,
     )
+    if cfg.solver.method == "reference":
+        return ReferenceStepper(
+            build_rod(cfg), hydro, build_driving(cfg), viscosity=cfg.fluid.viscosity,
+            tolerance=cfg.solver.tolerance, max_iterations=int(cfg.solver.max_iterations),
+        )
     local = hydro if cfg.fluid.model == "rft" else None
     return Stepper(
         build_rod(cfg), hydro, build_driving(cfg), viscosity=cfg.fluid.viscosity,
@@ -267,6 +273,7 @@ def file_attributes(cfg: SimulationConfig) -> dict:
         "segments": int(cfg.filament.segments),
         "model": cfg.fluid.model,
         "tensors": cfg.fluid.tensors,
+        "solver_method": cfg.solver.method,
         "wall": int(cfg.wall),
         "wall_height": float(cfg.fluid.wall_height) if cfg.wall else float("nan"),
         "viscosity": float(cfg.fluid.viscosity),
@@ -372,18 +379,21 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         state = checkpoint.state
         stepper.restore_jacobian(checkpoint.inverse, checkpoint.inverse_step, checkpoint.stale)
         control.restore(checkpoint.control)
+        unconverged_since_frame = checkpoint.unconverged_since_frame
         if checkpoint.frames != writer.frames:
             raise ResumeError(f"cannot resume {target}: its checkpoint does not match its frames")
     else:
         state = initial_state(cfg)
         writer.add(state, 0, 0)
+        unconverged_since_frame = 0
     retries_since_frame = 0
     status = "running"
 
     def _checkpoint() -> Checkpoint:
         inverse, inverse_step, stale = stepper.jacobian_state()
         return Checkpoint(state=state, inverse=inverse, inverse_step=inverse_step, stale=stale,
-                          frames=writer.frames, control=control.state())
+                          frames=writer.frames, control=control.state(),
+                          unconverged_since_frame=unconverged_since_frame)
 
     def _on_signal(signum, frame):  # noqa: ARG001
         raise _Interrupt(signal.Signals(signum).name)
@@ -409,9 +419,12 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
                 continue
             state = new
             retries_since_frame += report.retries
+            unconverged_since_frame += report.unconverged
             if control.saves(state):
-                writer.add(state, report.iterations, retries_since_frame)
+                writer.add(state, report.iterations, retries_since_frame,
+                           unconverged_since_frame)
                 retries_since_frame = 0
+                unconverged_since_frame = 0
                 if to_file and writer.due():
                     writer.commit(_checkpoint(), status)
             if progress is not None:
@@ -451,6 +464,7 @@ def _dataset(writer: TrajectoryWriter, attrs: dict, status: str) -> xr.Dataset:
             "quaternion": (("time", "segment", "wxyz"), a["quaternion"]),
             "iterations": (("time",), a["iterations"]),
             "retries": (("time",), a["retries"]),
+            "unconverged": (("time",), a["unconverged"]),
             "step": (("time",), a["step"]),
         },
         coords={"time": a["time"]},

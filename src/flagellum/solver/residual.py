@@ -161,6 +161,11 @@ class StepResidual:
         )
         self.tangents[:] = self.frames[:, :, 0]
 
+    @property
+    def last_velocities(self) -> np.ndarray:
+        """Velocities (6N,) of the last evaluation (the buffer; the next one overwrites it)."""
+        return self._velocities
+
     def velocities(self) -> np.ndarray:
         """Segment velocities and angular velocities (6N,) of the configured state."""
         mobility = self.hydrodynamics.mobility(self.positions, self.tangents)

@@ -115,11 +115,15 @@ class StepReport:
         Number of times the step (or a sub-step) was split in two.
     jacobians : int
         Approximate Jacobians computed.
+    unconverged : int
+        1 when the step was accepted without meeting the tolerance (only
+        ``method = "reference"`` does that, at its iteration cap), else 0.
     """
 
     iterations: int = 0
     retries: int = 0
     jacobians: int = 0
+    unconverged: int = 0
 
 
 class Stepper:

@@ -1,0 +1,145 @@
+"""``[solver] method = "reference"``: the published solver, iterate for iterate.
+
+The oracle files in ``shared/reference`` record, per step, how many Broyden iterations
+the authors' own solver needed at its tolerance of 1e-6. A replica of that solver (its
+initial guess, its Jacobian as built, bad Broyden reset every step, its acceptance
+test, backward Euler first) takes the same number of iterations and stops at the same
+iterate: within 1e-7 in position and 1e-6 in quaternion components on the short files
+(1e-5 / 1e-4 on the long ones), where our own converged solver is about 7e-6 / 1e-4
+away. Default suite: the first steps of the 30-step files; slow suite: every file in
+full, the long runs from the straight rod included.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from flagellum import SimulationConfig, simulate
+from flagellum.config import ConfigError, config_from_dict
+from flagellum.simulation import run
+
+SHORT = ["free_rpy_S9_A15_k4pi", "free_rft_S9_A15_k4pi", "wall_rpy_S9_A12_k4pi_h03"]
+LONG = ["long_free_rpy_S5_A5_k2pi_dt1.6e-7", "long_free_rpy_S5_A5_k2pi_dt1.6e-8",
+        "long_free_rpy_S9_A10_k4pi_dt1.6e-7"]
+
+
+def reference_config(ref, steps: int | None = None, **solver) -> SimulationConfig:
+    """The configuration of an oracle file, solved by the replica at the file's tolerance."""
+    wall = float(ref["wall_height"])
+    return SimulationConfig(
+        filament={
+            "segments": int(ref["segments"]),
+            "radius": float(ref["radius"]),
+            "spacing": float(ref["spacing"]),
+            "bending_stiffness": float(ref["bending_stiffness"]),
+            "twist_stiffness": float(ref["twist_stiffness"]),
+        },
+        fluid={
+            "viscosity": float(ref["viscosity"]),
+            "model": str(ref["model"]),
+            "tensors": "authors",
+            **({"wall_height": wall} if wall > 0 else {}),
+        },
+        driving={"S": ref["S"].tolist(), "A": ref["A"].tolist(), "k": ref["k"].tolist()},
+        time={"dt": float(ref["dt"]), "steps": int(steps or ref["steps"])},
+        initial={"perturbation": 0.0},
+        solver={"tolerance": float(ref["tolerance"]), "method": "reference", **solver},
+    )
+
+
+def compare(ref, ds):
+    """(fraction of steps with the file's iteration count, max |Δr|, max |Δq|)."""
+    steps = ds.sizes["time"] - 1
+    same = float(np.mean(ds.iterations.values[1:] == ref["iterations"][:steps]))
+    dp = float(np.abs(ds.position.values[1:] - ref["position"][:steps]).max())
+    dq = float(np.abs(ds.quaternion.values[1:] - ref["quaternion"][:steps]).max())
+    return same, dp, dq
+
+
+@pytest.mark.parametrize("name", SHORT)
+def test_first_steps_are_the_published_solvers(name, reference_dir):
+    """Six steps (backward Euler, then BDF2 through the start-up): every iteration count."""
+    ref = np.load(reference_dir / f"{name}.npz")
+    ds = simulate(reference_config(ref, steps=6))
+    same, dp, dq = compare(ref, ds)
+    assert same == 1.0, (name, ds.iterations.values[1:], ref["iterations"][:6])
+    assert dp < 1e-7 and dq < 1e-6, (name, dp, dq)
+    assert ds.attrs["solver_method"] == "reference"
+    assert not ds.unconverged.values.any()
+
+
+def test_our_solver_is_not_iterate_for_iterate(reference_dir):
+    """The contrast that makes the check above mean something: our own solver at the same
+    tolerance takes other iteration counts and stops elsewhere."""
+    ref = np.load(reference_dir / "free_rpy_S9_A15_k4pi.npz")
+    ds = simulate(reference_config(ref, steps=6, method="flagellum"))
+    same, dp, _ = compare(ref, ds)
+    assert same < 0.5 and dp > 1e-7, (same, dp)
+
+
+def test_cap_accepts_the_step_and_records_it(reference_dir, tmp_path):
+    """At the cap the published solver accepts the step anyway: so does the replica, after
+    ``max_iterations + 1`` iterations, and the run file counts it in ``unconverged``,
+    also across a resume."""
+    ref = np.load(reference_dir / "free_rpy_S9_A15_k4pi.npz")
+    path = tmp_path / "capped.nc"
+    ds = simulate(reference_config(ref, steps=2, max_iterations=5), path)
+    assert ds.attrs["status"] == "completed"
+    np.testing.assert_array_equal(ds.iterations.values, [0, 6, 6])
+    np.testing.assert_array_equal(ds.unconverged.values, [0, 1, 1])
+    resumed = run(reference_config(ref, steps=3, max_iterations=5), path, resume=True)
+    assert resumed.completed
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="h5netcdf") as f:
+        np.testing.assert_array_equal(f.unconverged.values, [0, 1, 1, 1])
+    # our own solver never accepts an unconverged step: the variable is there, all zero
+    ours = simulate(reference_config(ref, steps=2, method="flagellum"))
+    np.testing.assert_array_equal(ours.unconverged.values, [0, 0, 0])
+
+
+def test_unconverged_count_survives_an_interrupted_frame_interval(reference_dir, tmp_path):
+    """Steps taken after the last saved frame keep their count through a checkpoint."""
+    ref = np.load(reference_dir / "free_rpy_S9_A15_k4pi.npz")
+    path = tmp_path / "every2.nc"
+    base = reference_config(ref, steps=3, max_iterations=4).to_dict()
+    base["output"] = {"every": 2}
+    run(config_from_dict(base), path)  # frames at steps 0 and 2; step 3 pending
+    base["time"]["steps"] = 4
+    run(config_from_dict(base), path, resume=True)
+    import xarray as xr
+
+    with xr.open_dataset(path, engine="h5netcdf") as f:
+        np.testing.assert_array_equal(f.step.values, [0, 2, 4])
+        np.testing.assert_array_equal(f.unconverged.values, [0, 2, 2])
+
+
+def test_method_key():
+    assert SimulationConfig().solver.method == "flagellum"
+    assert SimulationConfig(solver={"method": "reference"}).solver.method == "reference"
+    with pytest.raises(ConfigError, match=r'\[solver\] method.*"flagellum", "reference"'):
+        SimulationConfig(solver={"method": "authors"})
+    with pytest.raises(ConfigError, match=r"\[time\] adaptive"):
+        SimulationConfig(solver={"method": "reference"},
+                         time={"adaptive": True}, output={"per_beat": 10})
+    with pytest.raises(ConfigError, match=r"\[time\] driving_time"):
+        SimulationConfig(solver={"method": "reference"}, time={"driving_time": "end"})
+    with pytest.raises(ConfigError, match=r"\[solver\] jacobian"):
+        SimulationConfig(solver={"method": "reference", "jacobian": "local"})
+    cfg = SimulationConfig(solver={"method": "reference"})
+    assert config_from_dict(cfg.to_dict()) == cfg
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", SHORT + LONG)
+def test_whole_file_is_the_published_solvers(name, reference_dir):
+    """Every step of every 1e-6 oracle file: the iteration count on at least 90 % of the
+    steps; 1e-7 / 1e-6 on the 30-step files, 1e-5 / 1e-4 on the long ones."""
+    ref = np.load(reference_dir / f"{name}.npz")
+    ds = simulate(reference_config(ref))
+    same, dp, dq = compare(ref, ds)
+    long = int(ref["steps"]) > 100
+    assert same >= 0.9, (name, same)
+    assert dp < (1e-5 if long else 1e-7), (name, dp)
+    assert dq < (1e-4 if long else 1e-6), (name, dq)
