@@ -31,6 +31,7 @@ whose residual becomes non-finite raises :class:`~flagellum.solver.stepper.StepF
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 from scipy.linalg import lapack
 
@@ -40,6 +41,21 @@ from flagellum.solver.broyden import _max_abs
 from flagellum.solver.reference_jacobian import reference_jacobian
 from flagellum.solver.residual import StepCoefficients, StepResidual
 from flagellum.solver.stepper import RodState, StepFailure, StepReport
+
+
+@numba.njit(cache=True)
+def _apply_inverse(j0inv_f: np.ndarray, c: np.ndarray, d: np.ndarray, f: np.ndarray,
+                   k: int) -> np.ndarray:
+    """``(J₀⁻¹ + Σ_{i<k} c_i d_iᵀ) f`` given ``J₀⁻¹ f``, summed in the published order
+    (``apply_inverse_jacobian.m``)."""
+    out = j0inv_f.copy()
+    for i in range(k):
+        s = 0.0
+        for j in range(f.shape[0]):
+            s += d[i, j] * f[j]
+        for j in range(f.shape[0]):
+            out[j] += c[i, j] * s
+    return out
 
 
 class ReferenceStepper:
@@ -126,7 +142,8 @@ class ReferenceStepper:
         state : RodState
             The accepted state (``step`` incremented by one).
         report : StepReport
-            ``iterations`` (Broyden iterations), ``jacobians`` (1) and ``unconverged``
+            ``iterations`` (Broyden iterations), ``jacobians`` (1, or 0 when the guess
+            passed) and ``unconverged``
             (1 when the step was accepted at the cap without meeting the tolerance).
 
         Raises
@@ -145,24 +162,29 @@ class ReferenceStepper:
         fmax = _max_abs(f)
         if not np.isfinite(fmax):
             raise StepFailure(f"non-finite residual at the initial guess at t = {state.time:.6g}")
-        omega = r.last_velocities.reshape(n, 6)[:, 3:].copy()
-        rod = self.rod
-        jac = reference_jacobian(
-            r.frames, x, omega, r.active_moments, dt=step, viscosity=self.viscosity,
-            radius=rod.radius, spacing=rod.spacing, bending_stiffness=rod.bending_stiffness,
-            twist_stiffness=rod.twist_stiffness,
-        )
-        lu, piv, info = lapack.dgetrf(np.asfortranarray(jac))
-        if info != 0:
-            raise StepFailure(f"the approximate Jacobian is singular at t = {state.time:.6g}")
-        report = StepReport(jacobians=1)
-        c, d = self._c, self._d
-        g = lapack.dgetrs(lu, piv, f)[0]
+        report = StepReport()
         converged = fmax <= tol
+        if not converged:
+            # (the published code builds and factorises it also when the guess passes;
+            # it is not used then, so it is left out)
+            omega = r.last_velocities.reshape(n, 6)[:, 3:].copy()
+            rod = self.rod
+            jac = reference_jacobian(
+                r.frames, x, omega, r.active_moments, dt=step, viscosity=self.viscosity,
+                radius=rod.radius, spacing=rod.spacing, bending_stiffness=rod.bending_stiffness,
+                twist_stiffness=rod.twist_stiffness,
+            )
+            lu, piv, info = lapack.dgetrf(np.asfortranarray(jac))
+            if info != 0:
+                raise StepFailure(f"the approximate Jacobian is singular at t = {state.time:.6g}")
+            report.jacobians = 1
+            g = lapack.dgetrs(lu, piv, f)[0]
+        c, d = self._c, self._d
         it = 0
         f_new = np.empty_like(f)
         while not converged:
-            dx = -(g + c[:it].T @ (d[:it] @ f)) if it else -g
+            dx = _apply_inverse(g, c, d, f, it)
+            np.negative(dx, out=dx)
             x += dx
             r(x, out=f_new)
             fmax = _max_abs(f_new)
@@ -173,7 +195,8 @@ class ReferenceStepper:
             it += 1
             y = f_new - f
             g = lapack.dgetrs(lu, piv, f_new)[0]
-            c[it - 1] = -(g + c[:it - 1].T @ (d[:it - 1] @ f_new)) if it > 1 else -g
+            c[it - 1] = _apply_inverse(g, c, d, f_new, it - 1)
+            np.negative(c[it - 1], out=c[it - 1])
             d[it - 1] = y / float(y @ y)
             f, f_new = f_new, f
             if not converged and it > self.max_iterations:

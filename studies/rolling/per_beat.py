@@ -1,0 +1,108 @@
+"""Per-beat out-of-plane extent, roll of the beat plane and label of run files.
+
+Usage (from the repository root, with ``PYTHONPATH=src``)::
+
+    python studies/rolling/per_beat.py RUN.nc [RUN.nc ...] --json OUT.json
+
+For every complete beat (period ``2π / drive_frequency`` of the file) of each run:
+
+* ``extent``: median over the beat's frames of ``σ3 / L``, the RMS distance of the
+  centreline from its best-fit plane (:func:`flagellum.analysis.geometry.principal_extents`);
+* ``flatness``: median ``σ3 / σ2``;
+* ``z_range``: largest ``(max z − min z) / L`` of a frame of the beat (the start is in
+  the plane ``z = 0``, so this is the lab-frame out-of-plane motion);
+* ``tilt_deg``: median angle between the best-fit plane's normal and ``e_z``;
+* ``roll_deg``: roll angle of the beat plane about the long axis at the end of the beat,
+  cumulative from the first frame (:func:`flagellum.analysis.swimming.roll_angle` of the
+  plane followed by :func:`flagellum.analysis.geometry.beat_plane`);
+* ``label``: the classifier's label (:func:`flagellum.analysis.analyze`) of the last four
+  beats up to this one (from beat 4 on).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+from pathlib import Path
+
+import h5py
+import numpy as np
+
+from flagellum import SIMULATION_TITLE
+from flagellum.analysis import analyze
+from flagellum.analysis.geometry import beat_plane, principal_extents
+from flagellum.analysis.io import from_array
+from flagellum.analysis.swimming import roll_angle
+
+WINDOW_BEATS = 4
+
+
+def per_beat(path: Path, labels: bool = True) -> dict:
+    """Per-beat numbers of one run file (see the module docstring)."""
+    with h5py.File(path, "r") as f:
+        pos = np.asarray(f["position"][...], dtype=float)
+        quat = np.asarray(f["quaternion"][...], dtype=float)
+        time = np.asarray(f["time"][...], dtype=float)
+        unconverged = (np.asarray(f["unconverged"][...]) if "unconverged" in f
+                       else np.zeros(len(time), dtype=int))
+        iterations = np.asarray(f["iterations"][...])
+        length = float(np.ravel(f.attrs["length"])[0])
+        omega = float(np.ravel(f.attrs["drive_frequency"])[0])
+        status = str(f.attrs["status"])
+        steps = int(np.asarray(f["step"][-1]))
+    period = 2.0 * math.pi / omega
+    sigma = principal_extents(pos)
+    plane = beat_plane(pos)
+    forward = pos[0, 0] - pos[0, -1]
+    forward /= np.linalg.norm(forward)
+    phi = roll_angle(plane.normal, plane.axes[:, 0], forward)
+    tilt = np.degrees(np.arccos(np.clip(np.abs(plane.normal[:, 2]), 0.0, 1.0)))
+    z_range = (pos[:, :, 2].max(axis=1) - pos[:, :, 2].min(axis=1)) / length
+    beat_of = np.floor(time / period * (1 + 1e-12)).astype(int)
+    beats = []
+    for b in range(int(beat_of[-1])):
+        sel = (beat_of == b) & (np.arange(len(time)) > 0)
+        end = int(np.nonzero(beat_of <= b)[0][-1])
+        row = {
+            "beat": b + 1,
+            "extent": float(np.median(sigma[sel, 2] / length)),
+            "flatness": float(np.median(sigma[sel, 2] / np.maximum(sigma[sel, 1], 1e-300))),
+            "z_range": float(z_range[sel].max()),
+            "tilt_deg": float(np.median(tilt[sel])),
+            "roll_deg": float(np.degrees(phi[end])),
+            "mean_iterations": float(iterations[sel].mean()),
+            "label": None,
+        }
+        if labels and b + 1 >= WINDOW_BEATS:
+            w = (beat_of >= b + 1 - WINDOW_BEATS) & (beat_of <= b)
+            traj = from_array(pos[w], time=time[w] - time[w][0], quaternion=quat[w],
+                              drive_frequency=omega, title=SIMULATION_TITLE, length=length)
+            rep = analyze(traj)
+            row["label"] = rep["beat_type"]
+        beats.append(row)
+    return {"file": str(path), "status": status, "steps": steps, "period": period,
+            "unconverged_steps": int(unconverged.sum()), "beats": beats}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+", type=Path)
+    ap.add_argument("--json", type=Path, help="write the numbers here")
+    ap.add_argument("--no-labels", action="store_true", help="skip the classifier")
+    args = ap.parse_args()
+    out = [per_beat(p, labels=not args.no_labels) for p in args.runs]
+    for run in out:
+        print(f"{run['file']}: {run['steps']} steps, {run['status']}, "
+              f"{run['unconverged_steps']} unconverged")
+        print("  beat  extent/L   sigma3/sigma2  z-range/L  tilt(deg)  roll(deg)  its  label")
+        for r in run["beats"]:
+            print(f"  {r['beat']:4d}  {r['extent']:.3e}  {r['flatness']:.3e}     "
+                  f"{r['z_range']:.3e}  {r['tilt_deg']:.2e}   {r['roll_deg']:+.3e}  "
+                  f"{r['mean_iterations']:.2f}  {r['label']}")
+    if args.json:
+        args.json.write_text(json.dumps(out, indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
