@@ -89,6 +89,9 @@ class ReferenceStepper:
         size = 6 * rod.segments
         self._c = np.zeros((self.max_iterations + 2, size))
         self._d = np.zeros((self.max_iterations + 2, size))
+        #: optional ``observer(x, f, g, dx, solve)`` called before each update ``x += dx``
+        #: (``f`` the residual at ``x``, ``g = J₀⁻¹ f``, ``solve(v) = J₀⁻¹ v``; for studies)
+        self.observer = None
 
     # the published solver carries no Jacobian from step to step
     def jacobian_state(self) -> tuple[None, float, bool]:
@@ -185,6 +188,8 @@ class ReferenceStepper:
         while not converged:
             dx = _apply_inverse(g, c, d, f, it)
             np.negative(dx, out=dx)
+            if self.observer is not None:
+                self.observer(x, f, g, dx, lambda v: lapack.dgetrs(lu, piv, v)[0])
             x += dx
             r(x, out=f_new)
             fmax = _max_abs(f_new)
