@@ -12,9 +12,9 @@ For every complete beat (period ``2π / drive_frequency`` of the file) of each r
 * ``z_range``: largest ``(max z − min z) / L`` of a frame of the beat (the start is in
   the plane ``z = 0``, so this is the lab-frame out-of-plane motion);
 * ``tilt_deg``: median angle between the best-fit plane's normal and ``e_z``;
-* ``roll_deg``: roll angle of the beat plane about the long axis at the end of the beat,
-  cumulative from the first frame (:func:`flagellum.analysis.swimming.roll_angle` of the
-  plane followed by :func:`flagellum.analysis.geometry.beat_plane`);
+* ``roll_deg``: roll angle of the beat plane about the swimming axis at the end of the
+  beat, from ``e_z`` (unwrapped; the plane followed continuously by
+  :func:`flagellum.analysis.geometry.beat_plane`);
 * ``label``: the classifier's label (:func:`flagellum.analysis.analyze`) of the last four
   beats up to this one (from beat 4 on).
 """
@@ -33,9 +33,27 @@ from flagellum import SIMULATION_TITLE
 from flagellum.analysis import analyze
 from flagellum.analysis.geometry import beat_plane, principal_extents
 from flagellum.analysis.io import from_array
-from flagellum.analysis.swimming import roll_angle
 
 WINDOW_BEATS = 4
+
+
+def roll_about_swimming_axis(pos: np.ndarray, normal: np.ndarray) -> np.ndarray:
+    """Signed angle (rad, unwrapped, shape (T,)) of the beat-plane normal about the
+    swimming axis, measured from ``e_z`` (the normal of the starting plane).
+
+    The swimming axis is the displacement of the centroid over the run (the chord of the
+    first bent frame when the run is too short to have moved).
+    """
+    axis = pos[-1].mean(axis=0) - pos[1].mean(axis=0)
+    if np.linalg.norm(axis) < 1e-3 * np.linalg.norm(pos[1, -1] - pos[1, 0]):
+        axis = pos[1, 0] - pos[1, -1]
+    axis = axis / np.linalg.norm(axis)
+    ez = np.array([0.0, 0.0, 1.0])
+    b = ez - (ez @ axis) * axis
+    b /= np.linalg.norm(b)
+    c = np.cross(axis, b)
+    n = normal if normal[0] @ b >= 0 else -normal  # the followed normal, started near +e_z
+    return np.unwrap(np.arctan2(n @ c, n @ b))
 
 
 def per_beat(path: Path, labels: bool = True) -> dict:
@@ -53,11 +71,11 @@ def per_beat(path: Path, labels: bool = True) -> dict:
         steps = int(np.asarray(f["step"][-1]))
     period = 2.0 * math.pi / omega
     sigma = principal_extents(pos)
-    plane = beat_plane(pos)
-    forward = pos[0, 0] - pos[0, -1]
-    forward /= np.linalg.norm(forward)
-    phi = roll_angle(plane.normal, plane.axes[:, 0], forward)
-    tilt = np.degrees(np.arccos(np.clip(np.abs(plane.normal[:, 2]), 0.0, 1.0)))
+    # the straight first frame has no plane: follow the plane from frame 1 on
+    plane = beat_plane(pos[1:])
+    normal = np.vstack([plane.normal[:1], plane.normal])
+    tilt = np.degrees(np.arccos(np.clip(np.abs(normal[:, 2]), 0.0, 1.0)))
+    phi = roll_about_swimming_axis(pos, normal)
     z_range = (pos[:, :, 2].max(axis=1) - pos[:, :, 2].min(axis=1)) / length
     beat_of = np.floor(time / period * (1 + 1e-12)).astype(int)
     beats = []
