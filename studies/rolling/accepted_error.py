@@ -20,7 +20,8 @@ corrections ``−Σ C_i (D_i · f)``; their roll parts are summed per step.
 
 Usage::
 
-    PYTHONPATH=src python studies/rolling/accepted_error.py CONFIG.toml STEPS [--json OUT]
+    PYTHONPATH=src python studies/rolling/accepted_error.py CONFIG.toml STEPS \
+        [--every N] [--tolerance TOL] [--json OUT]
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flagellum.config import load_config
+from flagellum.config import config_from_dict, load_config
 from flagellum.simulation import build_stepper, initial_state
 from flagellum.solver.broyden import bad_broyden
 from flagellum.solver.jacobian import InverseJacobian, approximate_jacobian
@@ -118,9 +119,14 @@ def main() -> None:
     ap.add_argument("config", type=Path)
     ap.add_argument("steps", type=int)
     ap.add_argument("--every", type=int, default=1, help="keep every n-th step's row")
+    ap.add_argument("--tolerance", type=float, help="override [solver] tolerance")
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     cfg = load_config(args.config)
+    if args.tolerance is not None:
+        d = cfg.to_dict()
+        d["solver"]["tolerance"] = args.tolerance
+        cfg = config_from_dict(d)
     out = study(cfg, args.steps, args.every)
     rows = out["rows"]
     print(f"tolerance {out['tolerance']:g}, dt {out['dt']:g}, {args.steps} steps")

@@ -94,10 +94,12 @@ def per_beat(path: Path, labels: bool = True) -> dict:
         }
         if labels and b + 1 >= WINDOW_BEATS:
             w = (beat_of >= b + 1 - WINDOW_BEATS) & (beat_of <= b)
+            w[max(int(np.argmax(w)) - 1, 0)] = True  # the frame that starts the window
             traj = from_array(pos[w], time=time[w] - time[w][0], quaternion=quat[w],
                               drive_frequency=omega, title=SIMULATION_TITLE, length=length)
             rep = analyze(traj)
             row["label"] = rep["beat_type"]
+            row["label_reason"] = rep["beat_type_reason"]
         beats.append(row)
     return {"file": str(path), "status": status, "steps": steps, "period": period,
             "unconverged_steps": int(unconverged.sum()), "beats": beats}
