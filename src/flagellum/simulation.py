@@ -37,6 +37,7 @@ from flagellum.pose import align_frame, pose_matrix, robot_arm, rotate_quaternio
 from flagellum.rod.kirchhoff import RodParameters
 from flagellum.rotations import exp_map_many, quat_mul_many
 from flagellum.solver.control import make_control
+from flagellum.solver.reference import ReferenceStepper
 from flagellum.solver.stepper import RodState, StepFailure, Stepper
 from flagellum.stops import SettleMonitor
 
@@ -100,13 +101,18 @@ def build_driving(cfg: SimulationConfig) -> TravellingWave:
     )
 
 
-def build_stepper(cfg: SimulationConfig) -> Stepper:
+def build_stepper(cfg: SimulationConfig) -> Stepper | ReferenceStepper:
     """The stepper (rod, hydrodynamics, driving, solver settings) of a configuration."""
     f = cfg.filament
     hydro = make_hydrodynamics(
         cfg.fluid.model, radius=f.radius, viscosity=cfg.fluid.viscosity, spacing=f.spacing,
         length=cfg.length, wall=cfg.wall, tensors=cfg.fluid.tensors,
     )
+    if cfg.solver.method == "reference":
+        return ReferenceStepper(
+            build_rod(cfg), hydro, build_driving(cfg), viscosity=cfg.fluid.viscosity,
+            tolerance=cfg.solver.tolerance, max_iterations=int(cfg.solver.max_iterations),
+        )
     local = hydro if cfg.fluid.model == "rft" else None
     return Stepper(
         build_rod(cfg), hydro, build_driving(cfg), viscosity=cfg.fluid.viscosity,
@@ -285,6 +291,7 @@ def file_attributes(cfg: SimulationConfig) -> dict:
         "segments": int(cfg.filament.segments),
         "model": cfg.fluid.model,
         "tensors": cfg.fluid.tensors,
+        "solver_method": cfg.solver.method,
         "wall": int(cfg.wall),
         "wall_height": float(cfg.fluid.wall_height) if cfg.wall else float("nan"),
         "viscosity": float(cfg.fluid.viscosity),
@@ -406,11 +413,13 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         state = checkpoint.state
         stepper.restore_jacobian(checkpoint.inverse, checkpoint.inverse_step, checkpoint.stale)
         control.restore(checkpoint.control)
+        unconverged_since_frame = checkpoint.unconverged_since_frame
         if checkpoint.frames != writer.frames:
             raise ResumeError(f"cannot resume {target}: its checkpoint does not match its frames")
     else:
         state = initial_state(cfg)
         writer.add(state, 0, 0)
+        unconverged_since_frame = 0
     retries_since_frame = 0
     status = "running"
     settle = _settle_monitor(cfg, writer)
@@ -418,7 +427,8 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
     def _checkpoint() -> Checkpoint:
         inverse, inverse_step, stale = stepper.jacobian_state()
         return Checkpoint(state=state, inverse=inverse, inverse_step=inverse_step, stale=stale,
-                          frames=writer.frames, control=control.state())
+                          frames=writer.frames, control=control.state(),
+                          unconverged_since_frame=unconverged_since_frame)
 
     def _on_signal(signum, frame):  # noqa: ARG001
         raise _Interrupt(signal.Signals(signum).name)
@@ -444,9 +454,12 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
                 continue
             state = new
             retries_since_frame += report.retries
+            unconverged_since_frame += report.unconverged
             if control.saves(state):
-                writer.add(state, report.iterations, retries_since_frame)
+                writer.add(state, report.iterations, retries_since_frame,
+                           unconverged_since_frame)
                 retries_since_frame = 0
+                unconverged_since_frame = 0
                 if to_file and writer.due():
                     writer.commit(_checkpoint(), status)
                 if settle is not None:
@@ -507,6 +520,7 @@ def _dataset(writer: TrajectoryWriter, attrs: dict, status: str) -> xr.Dataset:
             "quaternion": (("time", "segment", "wxyz"), a["quaternion"]),
             "iterations": (("time",), a["iterations"]),
             "retries": (("time",), a["retries"]),
+            "unconverged": (("time",), a["unconverged"]),
             "step": (("time",), a["step"]),
         },
         coords={"time": a["time"]},
