@@ -23,6 +23,9 @@ REFERENCE_FILES = (
     "free_rpy_S9_A15_k4pi_tight.npz",
     "wall_rpy_S9_A12_k4pi_h03.npz",
     "wall_rpy_S9_A12_k4pi_h03_tight.npz",
+    "long_free_rpy_S5_A5_k2pi_dt1.6e-7_first12.npz",
+    "long_free_rpy_S5_A5_k2pi_dt1.6e-8_first12.npz",
+    "long_free_rpy_S9_A10_k4pi_dt1.6e-7_first12.npz",
     "mobility_free_bent12.npz",
     "mobility_free_chain10.npz",
     "mobility_free_helix20.npz",
@@ -48,3 +51,17 @@ def reference_dir() -> Path:
     for name in REFERENCE_FILES:
         reference_file(name)
     return DATA
+
+
+#: ``shared/reference`` beside the repository: the full ``long_*`` runs (slow suite only).
+SHARED_REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference"
+
+
+@pytest.fixture(scope="session")
+def shared_reference_dir() -> Path:
+    """The team's ``shared/reference`` (the long runs, 21 MB, not copied into the
+    repository); fails, never skips, when it is absent: only slow tests use it."""
+    if not SHARED_REFERENCE.is_dir():
+        pytest.fail(f"the slow oracle tests need {SHARED_REFERENCE} (the team's shared "
+                    "reference data beside the repository)", pytrace=False)
+    return SHARED_REFERENCE

@@ -1,7 +1,7 @@
 """``[solver] method = "reference"``: the published solver, iterate for iterate.
 
-The oracle files in ``shared/reference`` record, per step, how many Broyden iterations
-the authors' own solver needed at its tolerance of 1e-6. A replica of that solver (its
+The oracle files (``tests/data``, copied from ``shared/reference``) record, per step,
+how many Broyden iterations the authors' own solver needed at its tolerance of 1e-6. A replica of that solver (its
 initial guess, its Jacobian as built, bad Broyden reset every step, its acceptance
 test, backward Euler first) takes the same number of iterations and stops at the same
 iterate: within 1e-7 in position and 1e-6 in quaternion components on the short files
@@ -62,7 +62,8 @@ def test_first_steps_are_the_published_solvers(name, reference_dir):
     """Six steps (backward Euler, then BDF2 through the start-up): every iteration count,
     on every oracle file (free space, wall, RFT; S = 9 and the long S = 5 runs at both
     steps)."""
-    ref = np.load(reference_dir / f"{name}.npz")
+    # the long runs' first 12 steps ship in tests/data; the whole files stay in shared/
+    ref = np.load(reference_dir / (f"{name}_first12.npz" if name in LONG else f"{name}.npz"))
     ds = simulate(reference_config(ref, steps=6))
     same, dp, dq = compare(ref, ds)
     assert same == 1.0, (name, ds.iterations.values[1:], ref["iterations"][:6])
@@ -154,10 +155,10 @@ def test_whole_short_file_is_the_published_solvers(name, reference_dir):
 
 @pytest.mark.slow
 @pytest.mark.parametrize("name", LONG)
-def test_long_file_start_is_the_published_solvers(name, reference_dir):
+def test_long_file_start_is_the_published_solvers(name, shared_reference_dir):
     """The first 10 steps of the long runs, iterate for iterate (after that, rounding
     decides: see the test below)."""
-    ref = np.load(reference_dir / f"{name}.npz")
+    ref = np.load(shared_reference_dir / f"{name}.npz")
     ds = simulate(reference_config(ref, steps=10))
     same, dp, dq = compare(ref, ds)
     assert same == 1.0 and dp < 1e-7 and dq < 1e-6, (name, same, dp, dq)
@@ -171,9 +172,9 @@ def test_long_file_start_is_the_published_solvers(name, reference_dir):
     "iteration counts from step 13 on (studies/rolling/rounding_sensitivity.py, "
     "docs/rolling-artefact.md); measured on the dt = 1.6e-7 file: 55.6 % of the counts, "
     "2.7e-4 in position over 3,000 steps"))
-def test_long_s5_file_in_full_as_the_issue_asks(reference_dir):
+def test_long_s5_file_in_full_as_the_issue_asks(shared_reference_dir):
     """The issue's limits on the 3,000-step S = 5 file: 90 % of the counts, 1e-5 / 1e-4."""
-    ref = np.load(reference_dir / f"{LONG[0]}.npz")
+    ref = np.load(shared_reference_dir / f"{LONG[0]}.npz")
     ds = simulate(reference_config(ref))
     same, dp, dq = compare(ref, ds)
     assert same >= 0.9 and dp < 1e-5 and dq < 1e-4, (same, dp, dq)
