@@ -1,13 +1,13 @@
 """``[solver] method = "reference"``: the published solver, iterate for iterate.
 
 The oracle files (``tests/data``, copied from ``shared/reference``) record, per step,
-how many Broyden iterations the authors' own solver needed at its tolerance of 1e-6.
-A replica of that solver (its initial guess, its Jacobian as built, bad Broyden reset
-every step, its acceptance test, backward Euler first) takes the same number of iterations and stops at the same
-iterate: within 1e-7 in position and 1e-6 in quaternion components on the short files
-(1e-5 / 1e-4 on the long ones), where our own converged solver is about 7e-6 / 1e-4
-away. Default suite: the first steps of the 30-step files; slow suite: every file in
-full, the long runs from the straight rod included.
+how many Broyden iterations the authors' own solver needed at its tolerance of 1e-6. A
+replica of that solver (its initial guess, its Jacobian as built, bad Broyden reset
+every step, its acceptance test, backward Euler first) takes the same number of
+iterations and stops at the same iterate: within 1e-7 in position and 1e-6 in quaternion
+components on the short files (1e-5 / 1e-4 on the long ones), where our own converged
+solver is about 7e-6 / 1e-4 away. Default suite: the first steps of the 30-step files;
+slow suite: every file in full, the long runs from the straight rod included.
 """
 
 from __future__ import annotations
