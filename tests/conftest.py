@@ -13,6 +13,8 @@ from pathlib import Path
 
 import pytest
 
+from flagellum import SimulationConfig
+
 DATA = Path(__file__).resolve().parent / "data"
 
 #: The reference files the default suite needs (all under ``tests/data``).
@@ -65,3 +67,32 @@ def shared_reference_dir() -> Path:
         pytest.fail(f"the slow oracle tests need {SHARED_REFERENCE} (the team's shared "
                     "reference data beside the repository)", pytrace=False)
     return SHARED_REFERENCE
+
+
+def oracle_config(ref, *, steps: int | None = None, solver: dict | None = None) -> SimulationConfig:
+    """The configuration of an oracle trajectory ``ref`` (an opened ``npz``): its filament,
+    fluid (authors' couplings), driving and step, started straight with no perturbation.
+
+    ``steps`` shortens the run (default: the file's own step count); ``solver`` is the
+    ``[solver]`` section (default: our solver at the reference's own settings).
+    """
+    wall = float(ref["wall_height"])
+    return SimulationConfig(
+        filament={
+            "segments": int(ref["segments"]),
+            "radius": float(ref["radius"]),
+            "spacing": float(ref["spacing"]),
+            "bending_stiffness": float(ref["bending_stiffness"]),
+            "twist_stiffness": float(ref["twist_stiffness"]),
+        },
+        fluid={
+            "viscosity": float(ref["viscosity"]),
+            "model": str(ref["model"]),
+            "tensors": "authors",
+            **({"wall_height": wall} if wall > 0 else {}),
+        },
+        driving={"S": ref["S"].tolist(), "A": ref["A"].tolist(), "k": ref["k"].tolist()},
+        time={"dt": float(ref["dt"]), "steps": int(steps or ref["steps"])},
+        initial={"perturbation": 0.0},
+        solver=solver or {},
+    )

@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from conftest import oracle_config
 from flagellum import SimulationConfig, simulate
 from flagellum.config import ConfigError, config_from_dict
 from flagellum.simulation import run
@@ -26,26 +27,8 @@ LONG = ["long_free_rpy_S5_A5_k2pi_dt1.6e-7", "long_free_rpy_S5_A5_k2pi_dt1.6e-8"
 
 def reference_config(ref, steps: int | None = None, **solver) -> SimulationConfig:
     """The configuration of an oracle file, solved by the replica at the file's tolerance."""
-    wall = float(ref["wall_height"])
-    return SimulationConfig(
-        filament={
-            "segments": int(ref["segments"]),
-            "radius": float(ref["radius"]),
-            "spacing": float(ref["spacing"]),
-            "bending_stiffness": float(ref["bending_stiffness"]),
-            "twist_stiffness": float(ref["twist_stiffness"]),
-        },
-        fluid={
-            "viscosity": float(ref["viscosity"]),
-            "model": str(ref["model"]),
-            "tensors": "authors",
-            **({"wall_height": wall} if wall > 0 else {}),
-        },
-        driving={"S": ref["S"].tolist(), "A": ref["A"].tolist(), "k": ref["k"].tolist()},
-        time={"dt": float(ref["dt"]), "steps": int(steps or ref["steps"])},
-        initial={"perturbation": 0.0},
-        solver={"tolerance": float(ref["tolerance"]), "method": "reference", **solver},
-    )
+    return oracle_config(ref, steps=steps, solver={"tolerance": float(ref["tolerance"]),
+                                                   "method": "reference", **solver})
 
 
 def compare(ref, ds):

@@ -10,32 +10,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from conftest import oracle_config
 from flagellum import SimulationConfig, simulate
 
 CASES = ["free_rpy_S9_A15_k4pi", "free_rft_S9_A15_k4pi", "wall_rpy_S9_A12_k4pi_h03"]
 
 
 def config_of(ref) -> SimulationConfig:
-    wall = float(ref["wall_height"])
-    return SimulationConfig(
-        filament={
-            "segments": int(ref["segments"]),
-            "radius": float(ref["radius"]),
-            "spacing": float(ref["spacing"]),
-            "bending_stiffness": float(ref["bending_stiffness"]),
-            "twist_stiffness": float(ref["twist_stiffness"]),
-        },
-        fluid={
-            "viscosity": float(ref["viscosity"]),
-            "model": str(ref["model"]),
-            "tensors": "authors",
-            **({"wall_height": wall} if wall > 0 else {}),
-        },
-        driving={"S": ref["S"].tolist(), "A": ref["A"].tolist(), "k": ref["k"].tolist()},
-        time={"dt": float(ref["dt"]), "steps": int(ref["steps"])},
-        initial={"perturbation": 0.0},
-        solver={"tolerance": 1e-10, "max_iterations": 500},
-    )
+    """The oracle's configuration, solved tightly by our own solver."""
+    return oracle_config(ref, solver={"tolerance": 1e-10, "max_iterations": 500})
 
 
 @pytest.fixture(scope="module", params=CASES)
