@@ -31,7 +31,7 @@ def phasemap(
         "--growth", help="Overlay the zero contour of the out-of-plane growth rate "
                          "(where the planar beat turns unstable).")] = False,
     no_highlight: Annotated[bool, typer.Option(
-        "--no-highlight", help="Leave out the sweep file's [[highlight]] paths.")] = False,
+        "--no-highlight", help="Leave out the sweep file's \\[\\[highlight]] paths.")] = False,
     title: Annotated[str | None, typer.Option("--title", help="Figure title.")] = None,
     as_json: Annotated[bool, typer.Option(
         "--json", help="Print the map's points as JSON on stdout.")] = False,

@@ -16,7 +16,7 @@ from flagellum.cli._errors import fail
 @app.command()
 def sweep(
     sweep_file: Annotated[Path, typer.Argument(help="Sweep file (TOML): base, catalogue, "
-                                               "skip_cycles, [axes]; see docs/sweeps.md.")],
+                                               "skip_cycles, \\[axes]; see docs/sweeps.md.")],
     catalogue: Annotated[Path | None, typer.Option(
         "--catalogue", "-c", help="Catalogue directory, instead of the sweep file's "
                                   "'catalogue' (e.g. on a scratch file system).")] = None,

@@ -239,7 +239,7 @@ def render(
         float | None,
         typer.Option(
             "--length-scale",
-            help="µm per length unit of the file (default: the run's [physical] scale, "
+            help="µm per length unit of the file (default: the run's \\[physical] scale, "
             "else the filament is made 50 µm long, or 1 for files in µm).",
         ),
     ] = None,
@@ -247,7 +247,7 @@ def render(
         float | None,
         typer.Option(
             "--time-scale",
-            help="Seconds per time unit of the file (default: the run's [physical] "
+            help="Seconds per time unit of the file (default: the run's \\[physical] "
             "scale, else the driving frequency becomes 20 Hz, or 1 for files in s).",
         ),
     ] = None,
