@@ -24,7 +24,7 @@ For each (S, A) at k = 4π, two seeded nonlinear runs of the 3D solver (RFT):
 
 Both against ``ln |μ|`` of the leading Floquet multiplier from
 ``studies/stability/linear_map.json`` (computed if missing). Results merge into
-``studies/stability/seeded_growth.json``; run files go to ``/work/runs/12/seeded``
+``studies/stability/seeded_growth.json``; run files go to ``runs/seeded``
 (or ``--runs``).
 """
 
@@ -144,7 +144,7 @@ def main() -> None:
     p.add_argument("--beats", type=int, default=40)
     p.add_argument("--skip", type=int, default=5)
     p.add_argument("--steps-per-beat", type=int, default=200)
-    p.add_argument("--runs", type=Path, default=Path("/work/runs/12/seeded"))
+    p.add_argument("--runs", type=Path, default=Path("runs/seeded"))
     p.add_argument("--orbit-beats", type=int, default=30)
     p.add_argument("--no-straight", action="store_true", help="only the run from the orbit")
     p.add_argument("--leading", nargs="*", default=[],
