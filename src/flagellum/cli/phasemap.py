@@ -32,6 +32,10 @@ def phasemap(
                          "(where the planar beat turns unstable).")] = False,
     no_highlight: Annotated[bool, typer.Option(
         "--no-highlight", help="Leave out the sweep file's \\[\\[highlight]] paths.")] = False,
+    stability: Annotated[Path | None, typer.Option(
+        "--stability", help="A \\[stability] sweep's catalogue: overlay the linear stability "
+                            "boundary (leading Floquet multiplier = 1) and its unstable "
+                            "points; --json gives it as stability_boundary.")] = None,
     title: Annotated[str | None, typer.Option("--title", help="Figure title.")] = None,
     as_json: Annotated[bool, typer.Option(
         "--json", help="Print the map's points as JSON on stdout.")] = False,
@@ -42,7 +46,7 @@ def phasemap(
     Exit codes: 0 done, 2 bad input (no catalogue, unknown key), 4 OUTPUT exists (use
     --force) or cannot be written.
     """
-    from flagellum.sweep.phasemap import Catalogue, MapError, draw, points
+    from flagellum.sweep.phasemap import Catalogue, MapError, draw, points, stability_boundary
 
     if output is None and not as_json:
         fail("give --output/-o MAP.png, or --json for the points", code=2)
@@ -55,14 +59,20 @@ def phasemap(
         cats = [Catalogue(catalogue)] + ([Catalogue(other)] if other is not None else [])
         for c in cats:
             c.check(x, y)
+        linear = None if stability is None else Catalogue(stability)
+        boundary = None if linear is None else stability_boundary(cats[0], linear, x, y)
         if as_json:
-            typer.echo(json.dumps({"catalogues": [str(c.path) for c in cats], "x": x, "y": y,
-                                   "points": points(cats, x, y)}, indent=1))
+            out = {"catalogues": [str(c.path) for c in cats], "x": x, "y": y,
+                   "points": points(cats, x, y)}
+            if linear is not None:
+                out["stability"] = str(linear.path)
+                out["stability_boundary"] = boundary
+            typer.echo(json.dumps(out, indent=1))
         if output is not None:
             try:
                 with atomic_output(output) as partial:
                     draw(cats, partial, x=x, y=y, growth=growth, highlight=not no_highlight,
-                         title=title)
+                         title=title, stability=linear)
             except OSError as exc:
                 write_failed(output, exc)
             typer.echo(f"map written to {output.resolve()}", err=True)

@@ -63,8 +63,10 @@ def build_table(sweep: Sweep, points: list[Point], running: Iterable[str] = (),
     Returns
     -------
     list of dict
-        Column → value; a record whose ``skip_cycles`` differs from the sweep's counts
-        as missing (its analysis is redone).
+        Column → value (for a stability sweep every key of the record's ``stability``
+        dictionary too, ``seconds`` aside: that column is the whole call's); a record
+        whose ``skip_cycles`` differs from the sweep's counts as missing (its analysis is
+        redone).
     """
     running = set(running)
     extra = dict(records or {})
@@ -88,6 +90,8 @@ def build_table(sweep: Sweep, points: list[Point], running: Iterable[str] = (),
             row["seconds"] = rec.get("seconds")
             row["cpu_seconds"] = rec.get("cpu_seconds")
             for name, value in s.items():
+                row.setdefault(name, value)
+            for name, value in (rec.get("stability") or {}).items():  # a stability sweep
                 row.setdefault(name, value)
         elif p.error is not None:
             row["reason"] = f"bad setting: {p.error}"

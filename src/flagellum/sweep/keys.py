@@ -40,6 +40,24 @@ def run_key(cfg: SimulationConfig) -> str:
     return _digest(cfg.to_dict())
 
 
+def stability_key(cfg: SimulationConfig, settings: dict[str, Any]) -> str:
+    """The key of a linear stability point: its resolved settings and ``[stability]``'s.
+
+    Parameters
+    ----------
+    cfg : SimulationConfig
+        The point's configuration.
+    settings : dict
+        ``beats``, ``steps``, ``seed`` (:func:`flagellum.stability.stability_point`).
+
+    Returns
+    -------
+    str
+        16 hex digits, never equal to the :func:`run_key` of a simulation.
+    """
+    return _digest({"stability": settings, "config": cfg.to_dict()})
+
+
 def raw_key(raw: dict[str, Any]) -> str:
     """The key of settings that do not make a valid configuration (a failed point).
 

@@ -5,7 +5,9 @@ rolling-planar purple, helical blue, complex red; quasi-planar orange), undeterm
 points as open grey circles, failed ones as black crosses, points not run yet as small
 dots; one panel per combination of the other varying keys (e.g. one per k). Overlays:
 the contour where the out-of-plane growth rate per beat crosses zero (the planar beat
-turns unstable) and the highlighted paths of the sweep file (``[[highlight]]``).
+turns unstable), the highlighted paths of the sweep file (``[[highlight]]``), and the
+linear stability boundary of a ``[stability]`` sweep (:func:`stability_boundary`: where the
+leading Floquet multiplier crosses 1).
 
 A difference map compares two catalogues point by point: points are matched on the
 keys the two share, except a key whose values differ entirely between them (the
@@ -210,6 +212,94 @@ def _growth_contour(ax, pts: list[dict]) -> bool:
     return True
 
 
+def _level_one(xs: list[float], ys: list[float], multiplier: list[float]) -> list[list]:
+    """The curves where a multiplier sampled at scattered (x, y) crosses 1 (linear on triangles).
+
+    Returns
+    -------
+    list of list of [float, float]
+        Each curve's vertices in (x, y) units; empty when the multiplier does not cross 1
+        or the points span no triangle.
+    """
+    import numpy as np
+    from matplotlib.figure import Figure
+    from matplotlib.tri import Triangulation
+
+    z = np.log(np.asarray(multiplier, dtype=float))  # crosses 0 where the modulus crosses 1
+    if z.size < 3 or z.min() >= 0 or z.max() <= 0 or len(set(xs)) < 2 or len(set(ys)) < 2:
+        return []
+    try:
+        tri = Triangulation(xs, ys)
+    except (ValueError, RuntimeError):  # collinear points: no triangle
+        return []
+    cs = Figure().subplots().tricontour(tri, z, levels=[0.0])
+    curves = []
+    for path in cs.get_paths():
+        curves += [[[float(a), float(b)] for a, b in poly]
+                   for poly in path.to_polygons(closed_only=False) if len(poly) > 1]
+    return curves
+
+
+def stability_boundary(cat: Catalogue, stab: Catalogue, x: str,
+                       y: str) -> list[dict[str, Any]]:
+    """The linear stability boundary of a ``[stability]`` catalogue on each panel of a map.
+
+    Parameters
+    ----------
+    cat : Catalogue
+        The map (its panels: one per combination of its varying keys other than x, y).
+    stab : Catalogue
+        A stability sweep's catalogue (a ``leading_multiplier`` column).
+    x, y : str
+        Dotted keys of the map's axes; columns of both catalogues.
+
+    Returns
+    -------
+    list of dict
+        Per panel of ``cat``, in order: its keys' values, ``points`` (the stability rows
+        matched to the panel: ``x``, ``y``, ``leading_multiplier``, ``stable``; done rows
+        only) and ``boundary`` (:func:`_level_one` of their multipliers: the curves where
+        the leading multiplier crosses 1, interpolated linearly on a Delaunay triangulation).
+
+    Raises
+    ------
+    MapError
+        If ``stab`` has no ``leading_multiplier`` column, or varies a key (other than x,
+        y) that the map does not, so its points cannot be assigned to panels.
+    """
+    stab.check(x, y, "leading_multiplier")
+    shared = _match_keys(cat, stab, x, y)
+    loose = [k for k in stab.varying((x, y)) if k not in shared]
+    if loose:
+        raise MapError(f"{stab.path} varies {loose[0]!r}, which {cat.path} does not: its "
+                       "stability points cannot be matched to the map's panels (make a map "
+                       f"with {loose[0]!r} as a key, or a stability sweep with one value)")
+    out = []
+    for where, _ in _panels(cat, x, y):
+        keys = [k for k in shared if k in where]
+        pts = [{"x": _scalar(r.get(x)), "y": _scalar(r.get(y)),
+                "leading_multiplier": float(r["leading_multiplier"]),
+                "stable": r.get("stable")}
+               for r in stab.rows
+               if r.get("status") == "done" and isinstance(r.get("leading_multiplier"), int | float)
+               and all(_same(r.get(k), where[k]) for k in keys)]
+        curves = _level_one([p["x"] for p in pts], [p["y"] for p in pts],
+                            [p["leading_multiplier"] for p in pts])
+        out.append({**where, "points": pts, "boundary": curves})
+    return out
+
+
+def _draw_boundary(ax, panel: dict[str, Any]) -> bool:
+    """Draw one panel's stability boundary and linearly unstable points; whether any."""
+    for curve in panel["boundary"]:
+        ax.plot([p[0] for p in curve], [p[1] for p in curve], "-", color="0.1", lw=1.8,
+                zorder=3)
+    unstable = [p for p in panel["points"] if p["leading_multiplier"] >= 1.0]
+    ax.plot([p["x"] for p in unstable], [p["y"] for p in unstable], "+", ms=6, color="0.1",
+            mew=1.0, zorder=3)
+    return bool(panel["boundary"] or unstable)
+
+
 def _highlight(ax, spec: dict, where: dict[str, Any]) -> bool:
     drawn = False
     for i, h in enumerate(spec.get("highlight", [])):
@@ -238,7 +328,7 @@ def _pad_limits(ax, pts: list[dict], pad: float = 0.07) -> None:
 
 def draw(cats: Sequence[Catalogue], output: str | Path, x: str = "driving.S",
          y: str = "driving.A", growth: bool = False, highlight: bool = True,
-         title: str | None = None) -> Path:
+         title: str | None = None, stability: Catalogue | None = None) -> Path:
     """Draw the map of one catalogue, or the difference map of two, as an image.
 
     Parameters
@@ -255,6 +345,10 @@ def draw(cats: Sequence[Catalogue], output: str | Path, x: str = "driving.S",
         Draw the ``[[highlight]]`` paths of the first catalogue's sweep file.
     title : str, optional
         Figure title (default: the catalogue names).
+    stability : Catalogue, optional
+        A ``[stability]`` catalogue: draw its boundary |μ| = 1 (solid line) and its
+        linearly unstable points (+) on the first catalogue's panels
+        (:func:`stability_boundary`).
 
     Returns
     -------
@@ -272,17 +366,21 @@ def draw(cats: Sequence[Catalogue], output: str | Path, x: str = "driving.S",
     pts = points(cats, x, y)
     a = cats[0]
     panels = _panels(a, x, y)
+    linear = stability_boundary(a, stability, x, y) if stability is not None else None
+    drawn_linear = False
     difference = len(cats) == 2
     fig = Figure(figsize=(4.6 * len(panels) + 2.8, 4.4), layout="constrained")
     axes = fig.subplots(1, len(panels), squeeze=False)[0]
     i = 0
     contoured = False
-    for ax, (where, rows) in zip(axes, panels, strict=True):
+    for n, (ax, (where, rows)) in enumerate(zip(axes, panels, strict=True)):
         mine = pts[i:i + len(rows)]
         i += len(rows)
         _draw_points(ax, mine, difference)
         if growth:
             contoured |= _growth_contour(ax, mine)
+        if linear is not None:
+            drawn_linear |= _draw_boundary(ax, linear[n])
         if highlight:
             _highlight(ax, a.spec, where)
         ax.set_xlabel(x.split(".", 1)[1] if x.startswith("driving.") else x)
@@ -307,6 +405,9 @@ def draw(cats: Sequence[Catalogue], output: str | Path, x: str = "driving.S",
                               label=f"differ: left {a.name}, right {cats[1].name}"))
     if contoured:
         handles.append(Line2D([], [], ls="--", color="k", label="growth rate 0 per beat"))
+    if drawn_linear:
+        handles.append(Line2D([], [], ls="-", marker="+", color="0.1", lw=1.8,
+                              label=f"linear: |μ| = 1, + unstable ({stability.name})"))
     for ax in axes:
         handles += [h for h in ax.get_legend_handles_labels()[0]
                     if h.get_label() not in {g.get_label() for g in handles}]

@@ -71,7 +71,8 @@ def plan(sweep: Sweep, points: list[Point], retry_failed: bool = False) -> list[
             continue
         toml = p.config.to_toml() if p.config is not None else None
         error = None if p.error is None else f"bad setting: {p.error}"
-        tasks.append(RunTask(p.key, toml, error, str(sweep.catalogue), sweep.skip_cycles))
+        tasks.append(RunTask(p.key, toml, error, str(sweep.catalogue), sweep.skip_cycles,
+                             sweep.stability))
     return tasks
 
 

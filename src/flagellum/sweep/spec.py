@@ -13,6 +13,9 @@ A sweep file (TOML)::
     "driving.S" = 2.5             # run with every combination of [axes]
     "driving.A" = 25
 
+    [stability]                   # optional: a linear stability map instead of simulations
+    beats = 5                     # (flagellum stability --beats/--steps/--seed, docs/stability.md)
+
     [[highlight]]                 # optional: points that phasemap marks and joins, in order
     label = "sea urchin 1, 1500, 4000 cP"
     points = [[2.5, 25], [15.6, 25], [19.9, 25]]   # (x, y) of the map, S and A by default
@@ -41,7 +44,10 @@ from typing import Any
 from flagellum.config import ConfigError, SimulationConfig, config_from_dict
 
 #: the sections of a simulate configuration and their keys
-_TOP_KEYS = ("base", "catalogue", "skip_cycles", "axes", "points", "highlight", "description")
+_TOP_KEYS = ("base", "catalogue", "skip_cycles", "axes", "points", "highlight", "description",
+             "stability")
+#: the keys of a sweep file's [stability] table and their defaults (stability_point's)
+STABILITY_DEFAULTS = {"beats": 5, "steps": 200, "seed": 0}
 _VECTOR_KEYS = {("driving", "S"), ("driving", "A"), ("driving", "k")}
 
 
@@ -109,6 +115,10 @@ class Sweep:
         Free text.
     explicit : list of dict
         The ``[[points]]``: dotted key → value each (empty: the axes alone).
+    stability : dict or None
+        The ``[stability]`` settings (``beats``, ``steps``, ``seed``, defaults filled in):
+        each point is then the linear stability of its planar beat
+        (:func:`flagellum.stability.stability_point`), not a simulation; None: simulations.
     """
 
     source: Path
@@ -119,6 +129,7 @@ class Sweep:
     highlight: list[Highlight]
     description: str = ""
     explicit: list[dict[str, Any]] = field(default_factory=list)
+    stability: dict[str, Any] | None = None
 
     @property
     def keys(self) -> list[str]:
@@ -130,7 +141,7 @@ class Sweep:
 
     def points(self) -> list[Point]:
         """The runs: the product of the axes, the last axis varying fastest."""
-        from flagellum.sweep.keys import raw_key, run_key
+        from flagellum.sweep.keys import raw_key, run_key, stability_key
 
         names = list(self.axes)
         out = []
@@ -144,9 +155,11 @@ class Sweep:
             try:
                 cfg = config_from_dict(raw)
             except ConfigError as exc:
-                out.append(Point(values, None, str(exc), raw_key(raw)))
+                marked = raw if self.stability is None else {**raw, "[stability]": self.stability}
+                out.append(Point(values, None, str(exc), raw_key(marked)))
                 continue
-            out.append(Point(values, cfg, None, run_key(cfg)))
+            key = run_key(cfg) if self.stability is None else stability_key(cfg, self.stability)
+            out.append(Point(values, cfg, None, key))
         return out
 
     def describe(self) -> dict[str, Any]:
@@ -160,6 +173,7 @@ class Sweep:
             "keys": self.keys,
             "highlight": [{"label": h.label, "points": h.points, "where": h.where}
                           for h in self.highlight],
+            "stability": self.stability,
         }
 
 
@@ -258,6 +272,25 @@ def _highlights(raw: Any) -> list[Highlight]:
     return out
 
 
+def _stability(raw: Any) -> dict[str, Any]:
+    """Check a ``[stability]`` table: whole numbers ``beats >= 1``, ``steps >= 1``, ``seed``."""
+    where = "[stability]"
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{where} must be a table with optional keys "
+                          f"{', '.join(STABILITY_DEFAULTS)}; got {raw!r}.", where)
+    unknown = sorted(set(raw) - set(STABILITY_DEFAULTS))
+    if unknown:
+        raise ConfigError(f"{where} has no key {unknown[0]!r}; allowed: "
+                          f"{', '.join(STABILITY_DEFAULTS)}.", f"{where} {unknown[0]}")
+    out = {**STABILITY_DEFAULTS, **raw}
+    for name, value in out.items():
+        least = 0 if name == "seed" else 1
+        if isinstance(value, bool) or not isinstance(value, int) or value < least:
+            raise ConfigError(f"{where} {name} = {value!r} must be a whole number >= {least}.",
+                              f"{where} {name}")
+    return out
+
+
 def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     """Read and check a sweep file.
 
@@ -332,9 +365,13 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     if clash:
         raise ConfigError(f"{clash[0]} is both an axis and a key of [[points]]; give it in "
                           "one place.", clash[0])
+    if "stability" in data and "skip_cycles" in data:
+        raise ConfigError("skip_cycles: a [stability] sweep simulates nothing, so there is no "
+                          "transient to skip; leave skip_cycles out.", "skip_cycles")
     return Sweep(source=source, base=base, catalogue=here / catalogue, skip_cycles=float(skip),
                  axes=axes, highlight=_highlights(data.get("highlight", [])),
-                 description=str(data.get("description", "")), explicit=explicit)
+                 description=str(data.get("description", "")), explicit=explicit,
+                 stability=_stability(data["stability"]) if "stability" in data else None)
 
 
 def _relative(here: Path, value: Any) -> Any:

@@ -44,6 +44,9 @@ class RunTask:
         The catalogue directory (absolute path).
     skip_cycles : float
         Transient discarded by the analysis (beat cycles).
+    stability : dict or None
+        The sweep's ``[stability]`` settings: the point is then the linear stability of
+        its planar beat (no run file); None: a simulation.
     """
 
     key: str
@@ -51,6 +54,7 @@ class RunTask:
     error: str | None
     catalogue: str
     skip_cycles: float
+    stability: dict[str, Any] | None = None
 
 
 def run_path(catalogue: str | os.PathLike[str], key: str) -> Path:
@@ -182,7 +186,9 @@ def perform(task: RunTask) -> dict[str, Any]:
         file's status), ``seconds`` and ``cpu_seconds`` (wall and CPU time of this call:
         of the last part only for a resumed run), ``resumed`` (whether this call
         continued an interrupted run file), ``skip_cycles``,
-        ``growth_per_beat``, ``growth_trend`` and ``summary`` (:func:`summary`).
+        ``growth_per_beat``, ``growth_trend`` and ``summary`` (:func:`summary`). For a
+        stability task (:attr:`RunTask.stability`) no run file and an empty summary, and
+        ``stability``: the dictionary of :func:`flagellum.stability.stability_point`.
 
     Notes
     -----
@@ -214,6 +220,8 @@ def _record(task: RunTask) -> dict[str, Any]:
                               "growth_trend": None, "resumed": False, "summary": {}}
     if task.config_toml is None:
         return record
+    if task.stability is not None:
+        return _stability_record(task, record)
     path = run_path(task.catalogue, task.key)
     try:
         cfg = config_from_toml(task.config_toml)
@@ -244,3 +252,23 @@ def _record(task: RunTask) -> dict[str, Any]:
     record["status"] = "done"
     return record
 
+
+
+def _stability_record(task: RunTask, record: dict[str, Any]) -> dict[str, Any]:
+    """Complete ``record`` with the linear stability of the task's planar beat."""
+    from flagellum.config import ConfigError, config_from_toml
+    from flagellum.stability import stability_point
+
+    try:
+        cfg = config_from_toml(task.config_toml)
+        record["stability"] = stability_point(cfg, **task.stability)
+    except ConfigError as exc:  # a point the planar model cannot take (rpy, a wall, S = 0)
+        record["reason"] = f"bad setting: {exc}"
+        return record
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except Exception as exc:  # noqa: BLE001 - a crash of one point must not stop the others
+        record["reason"] = f"stability error: {type(exc).__name__}: {exc}"
+        return record
+    record["status"] = "done"
+    return record
