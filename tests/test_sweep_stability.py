@@ -200,6 +200,9 @@ def test_phasemap_cli_overlays_and_reports_the_boundary(maps, tmp_path):
     assert [v[0] for v in out["stability_boundary"][0]["boundary"][0]] == pytest.approx(
         [2.5] * len(out["stability_boundary"][0]["boundary"][0]))
     assert image.stat().st_size > 10_000
+    plain = tmp_path / "plain.png"  # the overlay is drawn: the image differs without it
+    assert CliRunner().invoke(app, ["phasemap", str(maps[0]), "-o", str(plain)]).exit_code == 0
+    assert plain.read_bytes() != image.read_bytes()
 
 
 def test_phasemap_refuses_a_stability_catalogue_it_cannot_use(maps, tmp_path):

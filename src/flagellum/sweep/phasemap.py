@@ -257,9 +257,10 @@ def stability_boundary(cat: Catalogue, stab: Catalogue, x: str,
     -------
     list of dict
         Per panel of ``cat``, in order: its keys' values, ``points`` (the stability rows
-        matched to the panel: ``x``, ``y``, ``leading_multiplier``, ``stable``; done rows
-        only) and ``boundary`` (:func:`_level_one` of their multipliers: the curves where
-        the leading multiplier crosses 1, interpolated linearly on a Delaunay triangulation).
+        matched to the panel: ``x``, ``y``, ``leading_multiplier``, ``stable``; rows with
+        a multiplier only: failed and pending points have none) and ``boundary``
+        (:func:`_level_one` of their multipliers: the curves where the leading multiplier
+        crosses 1, interpolated linearly on a Delaunay triangulation).
 
     Raises
     ------
@@ -281,7 +282,7 @@ def stability_boundary(cat: Catalogue, stab: Catalogue, x: str,
                 "leading_multiplier": float(r["leading_multiplier"]),
                 "stable": r.get("stable")}
                for r in stab.rows
-               if r.get("status") == "done" and isinstance(r.get("leading_multiplier"), int | float)
+               if isinstance(r.get("leading_multiplier"), int | float)
                and all(_same(r.get(k), where[k]) for k in keys)]
         curves = _level_one([p["x"] for p in pts], [p["y"] for p in pts],
                             [p["leading_multiplier"] for p in pts])

@@ -97,6 +97,8 @@ class SweepProgress:
             return
         what = (record.get("summary", {}).get("beat_type") if record["status"] == "done"
                 else f"failed: {record.get('reason')}")
+        if record["status"] == "done" and "stability" in record:  # a [stability] sweep
+            what = f"leading multiplier {record['stability']['leading_multiplier']:.4g}"
         secs = record.get("seconds")
         msg = f"{label}: {what}" + (f" ({secs:.1f} s)" if secs is not None else "")
         if self._live is not None:
