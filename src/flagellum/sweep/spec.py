@@ -14,7 +14,7 @@ A sweep file (TOML)::
     "driving.A" = 25
 
     [stability]                   # optional: a linear stability map instead of simulations
-    beats = 5                     # (flagellum stability --beats/--steps/--seed, docs/stability.md)
+    beats = 5                     # also steps, seed: the arguments of stability_point
 
     [[highlight]]                 # optional: points that phasemap marks and joins, in order
     label = "sea urchin 1, 1500, 4000 cP"
