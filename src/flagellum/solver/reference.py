@@ -39,7 +39,7 @@ from flagellum.driving import TravellingWave
 from flagellum.rod.kirchhoff import RodParameters
 from flagellum.solver.broyden import _max_abs
 from flagellum.solver.reference_jacobian import reference_jacobian
-from flagellum.solver.residual import StepCoefficients, StepResidual
+from flagellum.solver.residual import StepResidual
 from flagellum.solver.stepper import RodState, StepFailure, StepReport
 
 
@@ -127,14 +127,7 @@ class ReferenceStepper:
 
     def prepare(self, state: RodState, step: float) -> np.ndarray:
         """Set up the residual of the step from ``state`` and return the initial guess (6N,)."""
-        if state.last_step > 0.0:
-            coefficients = StepCoefficients.bdf2(step, state.last_step)
-            older = state.previous_positions
-        else:
-            coefficients = StepCoefficients.backward_euler(step)
-            older = state.positions
-        self.residual.prepare(state.quaternions, state.positions, older, state.increments,
-                              self.driving.moments(state.time), coefficients)
+        self.residual.prepare_step(state, step, self.driving.moments(state.time))
         return self._guess(state)
 
     def advance(self, state: RodState, end_time: float) -> tuple[RodState, StepReport]:

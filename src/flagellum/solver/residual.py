@@ -133,6 +133,22 @@ class StepResidual:
         self.active_moments[:] = active_moments
         self.coefficients = coefficients
 
+    def prepare_step(self, state, step: float, active_moments: np.ndarray) -> StepCoefficients:
+        """:meth:`prepare` the step of length ``step`` from ``state`` (a ``RodState``).
+
+        Backward Euler when ``state`` has no previous step (the first step of a run),
+        else variable-step BDF2 after ``state.last_step``; returns the coefficients.
+        """
+        if state.last_step > 0.0:
+            coefficients = StepCoefficients.bdf2(step, state.last_step)
+            older = state.previous_positions
+        else:
+            coefficients = StepCoefficients.backward_euler(step)
+            older = state.positions
+        self.prepare(state.quaternions, state.positions, older, state.increments,
+                     active_moments, coefficients)
+        return coefficients
+
     def configure(self, unknowns: np.ndarray) -> None:
         """Place the segments and compute the forces and torques for ``unknowns`` (6N,)."""
         n = self.rod.segments

@@ -262,20 +262,9 @@ class Stepper:
 
     def _attempt(self, state: RodState, step: float, report: StepReport) -> RodState | None:
         n = self.rod.segments
-        if state.last_step > 0.0:
-            coefficients = StepCoefficients.bdf2(step, state.last_step)
-            older = state.previous_positions
-        else:
-            coefficients = StepCoefficients.backward_euler(step)
-            older = state.positions
-        self.residual.prepare(
-            state.quaternions,
-            state.positions,
-            older,
-            state.increments,
-            self.driving.moments(state.time + step if self.driving_at_end else state.time),
-            coefficients,
-        )
+        coefficients = self.residual.prepare_step(
+            state, step,
+            self.driving.moments(state.time + step if self.driving_at_end else state.time))
         guess = self._guess(state, coefficients)
         fresh = False
         if self._needs_refresh(coefficients):
