@@ -184,6 +184,49 @@ def test_approximate_jacobian_is_exact_for_frozen_mobility():
     assert np.abs(analytic - full).max() < 1e-2 * scale
 
 
+def test_approximate_jacobian_carries_the_steric_contact():
+    """A rod folded so that segments two apart touch: the Jacobian kernel, steric
+    repulsion included, still equals finite differences of the frozen-mobility residual
+    (without the steric columns it is off by the contact stiffness times βh M)."""
+    from flagellum.forces import StericRepulsion
+    from flagellum.solver.jacobian import (
+        FrozenMobility,
+        approximate_jacobian,
+        finite_difference_jacobian,
+    )
+    from flagellum.solver.residual import StepResidual
+
+    cfg = small(time={"dt": 1e-4, "steps": 3}, initial={"perturbation": 1e-3})
+    stepper = build_stepper(cfg)
+    state = initial_state(cfg)
+    for k in range(1, 3):
+        state, _ = stepper.advance(state, k * 1e-4)
+    r = stepper.residual
+    n = r.rod.segments
+    u = 0.9 * state.increments.copy()
+    u[6] += [0.0, 0.0, 2.1]    # segment 6 turned by 120°: centres 5 and 7 overlap
+    u[12] += [0.0, 2.2, 0.3]   # and a second, three-dimensional fold at 11-13
+    x = np.concatenate([state.positions[0], u.ravel(), state.constraint_forces.ravel()])
+    r.configure(x)
+    gap = [np.linalg.norm(r.positions[m] - r.positions[m + 2]) for m in (5, 11)]
+    assert max(gap) < 2.2 * r.rod.radius  # both pairs inside the steric range
+    frozen = FrozenMobility(r.hydrodynamics.mobility(r.positions, r.tangents).copy())
+    steric = StericRepulsion(r.rod.radius, 1e4)
+    fr = StepResidual(r.rod, frozen, [steric])
+    fr.prepare(r.old_quaternions, r.old_positions, r.older_positions, r.old_increments,
+               r.active_moments, r.coefficients)
+    fd = finite_difference_jacobian(fr, x)
+    analytic = approximate_jacobian(fr, x, frozen.matrix)
+    scale = np.abs(fd).max()
+    assert np.abs(analytic - fd).max() < 1e-5 * scale
+    without = StepResidual(r.rod, frozen, [])
+    without.prepare(r.old_quaternions, r.old_positions, r.older_positions, r.old_increments,
+                    r.active_moments, r.coefficients)
+    blind = approximate_jacobian(without, x, frozen.matrix)
+    assert np.abs(blind - fd).max() > 1e-3 * scale  # the contact matters at this strength
+    assert n == r.positions.shape[0]
+
+
 def test_default_retries_get_a_violent_start_through():
     """S = 2, A = 18, k = 2π with the authors' couplings: the first default step (1/60 of a
     slow beat) on the straight rod needs halvings today. The default retry budget gets it

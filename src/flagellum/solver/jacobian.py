@@ -15,8 +15,9 @@ chosen matrix ``M₀``:
 
 The constraint-force columns are computed exactly (the residual is linear in
 ``λ``); the ``r₁`` and ``u`` columns from local differences of the one frame
-each ``u_i`` moves (steric forces, which act only at self-contact, are left
-out of the approximation). The matrix is LU-factorised once; Broyden's rank-one corrections are
+each ``u_i`` moves, plus the exact change of the steric repulsion between
+segments in contact (:class:`~flagellum.forces.StericRepulsion`; other external
+forces are left out). The matrix is LU-factorised once; Broyden's rank-one corrections are
 kept as vectors on top of the factorisation (:class:`InverseJacobian`), so each
 iteration costs one triangular solve pair and ``O(k n)`` for ``k`` corrections.
 Where Broyden stops depends only on the residual and the tolerance, never on
@@ -29,6 +30,7 @@ import numba
 import numpy as np
 from scipy.linalg import lapack
 
+from flagellum.forces import StericRepulsion
 from flagellum.rod.kirchhoff import joint_moment
 from flagellum.rotations import dexp_inv, exp_map, quat_mul, rotation_matrix
 from flagellum.solver._lapack import getrs
@@ -114,6 +116,50 @@ def _constraint_columns(mobility: np.ndarray, frames: np.ndarray, unknowns: np.n
 
 
 @numba.njit(cache=True)
+def _steric_pairs(positions: np.ndarray, radius: float, strength: float):
+    """The pairs in steric contact and ``∂F_m/∂(r_m − r_p)`` of each (3×3).
+
+    Returns ``(m, p, K)``: int arrays of shape (P,) and K of shape (P, 3, 3), for the
+    law of :func:`flagellum.forces.add_steric`; empty when ``strength`` is 0.
+    """
+    n = positions.shape[0]
+    chi = 1.21 * 4.0 * radius * radius
+    denom = chi - 4.0 * radius * radius
+    count = 0
+    if strength != 0.0:
+        for m in range(n):
+            for p in range(m + 2, n):
+                d2 = 0.0
+                for q in range(3):
+                    d = positions[m, q] - positions[p, q]
+                    d2 += d * d
+                if d2 < chi:
+                    count += 1
+    pm = np.empty(count, dtype=np.int64)
+    pp = np.empty(count, dtype=np.int64)
+    pk = np.empty((count, 3, 3))
+    k = 0
+    if count > 0:
+        dv = np.empty(3)
+        for m in range(n):
+            for p in range(m + 2, n):
+                d2 = 0.0
+                for q in range(3):
+                    dv[q] = positions[m, q] - positions[p, q]
+                    d2 += dv[q] * dv[q]
+                if d2 < chi:
+                    w = (chi - d2) / denom
+                    for a in range(3):
+                        for b in range(3):
+                            pk[k, a, b] = -strength * w * w * 6.0 * dv[a] * dv[b] / denom
+                        pk[k, a, a] += strength * w * w * w
+                    pm[k] = m
+                    pp[k] = p
+                    k += 1
+    return pm, pp, pk
+
+
+@numba.njit(cache=True)
 def _configuration_columns(
     mobility: np.ndarray,
     unknowns: np.ndarray,
@@ -127,17 +173,32 @@ def _configuration_columns(
     bending_stiffness: float,
     twist_stiffness: float,
     bh: float,
+    positions: np.ndarray,
+    steric_radius: float,
+    steric_strength: float,
     jac: np.ndarray,
 ) -> None:
-    """``∂f/∂r₁`` and ``∂f/∂u`` columns for a frozen mobility, steric forces left out.
+    """``∂f/∂r₁`` and ``∂f/∂u`` columns for a frozen mobility.
 
     Each orientation increment ``u_i`` moves only segment ``i``'s frame: the
     robot-arm positions downstream of it, the moments of its two joints and the
     constraint torques on it. Those changes are differenced (step 1e-7) locally,
     mapped through the frozen mobility, and assembled with the exact dependence
     of the residual on ``u_i`` itself (the identity and ``dexp⁻¹_u``).
+
+    The steric repulsion of :func:`flagellum.forces.add_steric` (strength
+    ``steric_strength``, 0 for none) is differentiated exactly: a pair ``m < p`` in
+    contact feels ``F_m = -F_p = G w³ D`` with ``D = r_m − r_p`` and
+    ``w = (χ − |D|²)/(χ − 4a²)``, so ``∂F_m/∂D = G w² (w I − 6 D Dᵀ/(χ − 4a²))``, and
+    ``D`` moves with the frames ``m … p`` only: ``∂D/∂u_i = −c (ΔL/2) ∂t_i/∂u_i`` with
+    ``c = 1`` at ``i = m, p`` and 2 between. At large amplitude and low S the rod folds
+    until segments two apart touch in every frame (S = 2, A ≥ 15, k = 2π); without
+    these terms Broyden diverged in a third of the steps there.
     """
     n = frames.shape[0]
+    pairs_m, pairs_p, pairs_k = _steric_pairs(positions, steric_radius, steric_strength)
+    n_pairs = pairs_m.shape[0]
+    dforce = np.empty(3)
     size = 6 * n
     half = 0.5 * spacing
     eps = 1e-7
@@ -218,6 +279,20 @@ def _configuration_columns(
                     acc += (mobility[r, base] * dtorque[a, 0] + mobility[r, base + 1]
                             * dtorque[a, 1] + mobility[r, base + 2] * dtorque[a, 2])
                 w[r] = acc
+            # steric pairs whose separation this frame moves: w += M (ΔF_m e_m − ΔF_m e_p)
+            for pr in range(n_pairs):
+                m = pairs_m[pr]
+                p = pairs_p[pr]
+                if i < m or i > p:
+                    continue
+                c = -half if (i == m or i == p) else -spacing
+                for q in range(3):
+                    dforce[q] = c * (pairs_k[pr, q, 0] * dt0 + pairs_k[pr, q, 1] * dt1
+                                     + pairs_k[pr, q, 2] * dt2)
+                for r in range(size):
+                    w[r] += (mobility[r, 6 * m] - mobility[r, 6 * p]) * dforce[0] \
+                        + (mobility[r, 6 * m + 1] - mobility[r, 6 * p + 1]) * dforce[1] \
+                        + (mobility[r, 6 * m + 2] - mobility[r, 6 * p + 2]) * dforce[2]
             # position rows: robot arm, then - βh v
             for p in range(n):
                 if p < i:
@@ -277,10 +352,25 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
     _configuration_columns(
         mobility, x, residual.old_quaternions, residual.quaternions, residual.frames,
         x[3 + 3 * n:].reshape(n - 1, 3), residual.active_moments, velocities, rod.spacing,
-        rod.bending_stiffness, rod.twist_stiffness, bh, jac,
+        rod.bending_stiffness, rod.twist_stiffness, bh, residual.positions,
+        *_steric_law(residual), jac,
     )
     _constraint_columns(mobility, residual.frames, x, bh, rod.spacing, jac)
     return jac
+
+
+def _steric_law(residual: StepResidual) -> tuple[float, float]:
+    """``(a, G)`` of the residual's steric repulsion (the sum of G if there are several
+    of the same radius); ``(radius, 0)`` when it has none."""
+    radius, strength = residual.rod.radius, 0.0
+    for force in residual.forces:
+        if isinstance(force, StericRepulsion):
+            if strength and force.radius != radius:
+                raise ValueError("approximate_jacobian: steric repulsions of different "
+                                 "radii are not supported")
+            radius = force.radius
+            strength += force.strength
+    return radius, strength
 
 
 def finite_difference_jacobian(residual: StepResidual, unknowns: np.ndarray) -> np.ndarray:
