@@ -225,6 +225,9 @@ def test_approximate_jacobian_carries_the_steric_contact():
     blind = approximate_jacobian(without, x, frozen.matrix)
     assert np.abs(blind - fd).max() > 1e-3 * scale  # the contact matters at this strength
     assert n == r.positions.shape[0]
+    # the stepper carries the steric terms with the correct couplings only
+    assert stepper.steric_jacobian
+    assert not build_stepper(small(fluid={"tensors": "authors"})).steric_jacobian
 
 
 def test_default_retries_get_a_violent_start_through():

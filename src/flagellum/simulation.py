@@ -143,6 +143,8 @@ def build_stepper(cfg: SimulationConfig) -> Stepper | ReferenceStepper:
         jacobian=cfg.solver.jacobian, max_retries=cfg.solver.max_retries,
         local_hydrodynamics=local, driving_at_end=cfg.time.driving_time == "end",
         forces=build_forces(cfg),
+        # the steric terms of the Jacobian need a positive mobility (Stepper docstring)
+        steric_jacobian=cfg.fluid.tensors != "authors",
     )
 
 

@@ -323,7 +323,7 @@ def _configuration_columns(
 
 
 def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
-                         mobility: np.ndarray) -> np.ndarray:
+                         mobility: np.ndarray, *, steric: bool = True) -> np.ndarray:
     """Jacobian (6N, 6N) of ``residual`` at ``unknowns`` with the mobility frozen at ``mobility``.
 
     Parameters
@@ -335,6 +335,9 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
         Where to linearise.
     mobility : ndarray, shape (6N, 6N)
         The frozen mobility.
+    steric : bool
+        Differentiate the steric repulsion of segments in contact (default); False
+        leaves it out (the stepper does for the authors' couplings: ``Stepper``).
 
     Returns
     -------
@@ -353,7 +356,7 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
         mobility, x, residual.old_quaternions, residual.quaternions, residual.frames,
         x[3 + 3 * n:].reshape(n - 1, 3), residual.active_moments, velocities, rod.spacing,
         rod.bending_stiffness, rod.twist_stiffness, bh, residual.positions,
-        *_steric_law(residual), jac,
+        *(_steric_law(residual) if steric else (rod.radius, 0.0)), jac,
     )
     _constraint_columns(mobility, residual.frames, x, bh, rod.spacing, jac)
     return jac
