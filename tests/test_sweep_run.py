@@ -156,6 +156,32 @@ def test_killed_sweep_resumes_to_the_same_table(tmp_path, reference):
     assert table(cat) == table(reference)
 
 
+def test_sigterm_stops_a_sweep_as_ctrl_c_does(tmp_path, reference):
+    """A cluster's time limit sends SIGTERM: the sweep asks its workers to commit, exits
+    130 saying what was kept, and a restart ends with the uninterrupted table."""
+    import psutil
+
+    path = write_sweep(tmp_path)
+    cat = tmp_path / "cat"
+    proc = cli(str(path), "--workers", "2")
+    deadline = time.monotonic() + 120
+    while not _in_progress(cat):
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "no run started"
+        time.sleep(0.02)
+    children = _children(proc.pid)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and str(cat) in err
+    _, alive = psutil.wait_procs([psutil.Process(c) for c in children
+                                  if psutil.pid_exists(c)], timeout=5)
+    assert not alive
+    again = run_sweep(load_sweep(path), serial=True)
+    assert again.executed >= 1
+    assert table(cat) == table(reference)
+
+
 def test_one_process_all_cores_and_dask_give_the_same_table(tmp_path, reference):
     from distributed import Client, LocalCluster
 

@@ -11,6 +11,7 @@ import typer
 
 from flagellum.cli._app import app
 from flagellum.cli._errors import fail
+from flagellum.cli._output import terminate_as_interrupt
 
 
 @app.command()
@@ -66,8 +67,11 @@ def sweep(
         typer.echo(json.dumps(out, indent=1))
         return
     try:
-        result = run_sweep(spec, workers=workers, serial=serial, scheduler=scheduler,
-                           retry_failed=retry_failed, quiet=quiet, stream=sys.stderr)
+        # SIGTERM (a cluster job's time limit, `kill`) stops the sweep as Ctrl-C does: the
+        # workers are asked to commit their runs, and the exit says what was kept
+        with terminate_as_interrupt():
+            result = run_sweep(spec, workers=workers, serial=serial, scheduler=scheduler,
+                               retry_failed=retry_failed, quiet=quiet, stream=sys.stderr)
     except CatalogueError as exc:
         fail(str(exc), code=4)
     except KeyboardInterrupt:
