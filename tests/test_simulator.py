@@ -185,12 +185,14 @@ def test_approximate_jacobian_is_exact_for_frozen_mobility():
 
 
 def test_approximate_jacobian_carries_the_steric_contact():
-    """A rod folded so that segments two apart touch: the Jacobian kernel, steric
-    repulsion included, still equals finite differences of the frozen-mobility residual
-    (without the steric columns it is off by the contact stiffness times βh M)."""
-    from flagellum.forces import StericRepulsion
+    """A rod folded so that segments two apart touch. Differentiated exactly, the steric
+    columns of the Jacobian kernel equal finite differences of the frozen-mobility
+    residual (without them it is off by the contact stiffness times βh M); the stepper's
+    Jacobian keeps only the restoring part of each pair's stiffness, along the pair."""
+    from flagellum.forces import StericRepulsion, add_steric
     from flagellum.solver.jacobian import (
         FrozenMobility,
+        _steric_pairs,
         approximate_jacobian,
         finite_difference_jacobian,
     )
@@ -202,7 +204,6 @@ def test_approximate_jacobian_carries_the_steric_contact():
     for k in range(1, 3):
         state, _ = stepper.advance(state, k * 1e-4)
     r = stepper.residual
-    n = r.rod.segments
     u = 0.9 * state.increments.copy()
     u[6] += [0.0, 0.0, 2.1]    # segment 6 turned by 120°: centres 5 and 7 overlap
     u[12] += [0.0, 2.2, 0.3]   # and a second, three-dimensional fold at 11-13
@@ -216,15 +217,31 @@ def test_approximate_jacobian_carries_the_steric_contact():
     fr.prepare(r.old_quaternions, r.old_positions, r.older_positions, r.old_increments,
                r.active_moments, r.coefficients)
     fd = finite_difference_jacobian(fr, x)
-    analytic = approximate_jacobian(fr, x, frozen.matrix)
+    exact = approximate_jacobian(fr, x, frozen.matrix, exact_steric=True)
     scale = np.abs(fd).max()
-    assert np.abs(analytic - fd).max() < 1e-5 * scale
-    without = StepResidual(r.rod, frozen, [])
-    without.prepare(r.old_quaternions, r.old_positions, r.older_positions, r.old_increments,
-                    r.active_moments, r.coefficients)
-    blind = approximate_jacobian(without, x, frozen.matrix)
+    assert np.abs(exact - fd).max() < 1e-5 * scale
+    blind = approximate_jacobian(fr, x, frozen.matrix, steric=False)
     assert np.abs(blind - fd).max() > 1e-3 * scale  # the contact matters at this strength
-    assert n == r.positions.shape[0]
+
+    # the stiffness kept: K = min(0, D̂ᵀ K_exact D̂) D̂ D̂ᵀ, K_exact from the force law itself
+    positions = fr.positions.copy()
+    m, p, kept = _steric_pairs(positions, steric.radius, steric.strength)
+    assert sorted(zip(m.tolist(), p.tolist(), strict=True)) == [(5, 7), (11, 13)]
+    for pm, pp, k_kept in zip(m, p, kept, strict=True):
+        d = positions[pm] - positions[pp]
+        k_fd = np.empty((3, 3))
+        for c in range(3):
+            moved = positions.copy()
+            moved[pm, c] += 1e-8
+            f0, f1 = np.zeros((len(positions), 6)), np.zeros((len(positions), 6))
+            add_steric(positions, steric.radius, steric.strength, f0)
+            add_steric(moved, steric.radius, steric.strength, f1)
+            k_fd[:, c] = (f1[pm, :3] - f0[pm, :3]) / 1e-8
+        unit = d / np.linalg.norm(d)
+        along = unit @ k_fd @ unit
+        np.testing.assert_allclose(k_kept, min(0.0, along) * np.outer(unit, unit),
+                                   atol=1e-5 * np.abs(k_fd).max())
+    assert np.abs(approximate_jacobian(fr, x, frozen.matrix) - blind).max() > 0.0
     # the stepper carries the steric terms with the correct couplings only
     assert stepper.steric_jacobian
     assert not build_stepper(small(fluid={"tensors": "authors"})).steric_jacobian

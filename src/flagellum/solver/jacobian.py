@@ -116,11 +116,21 @@ def _constraint_columns(mobility: np.ndarray, frames: np.ndarray, unknowns: np.n
 
 
 @numba.njit(cache=True)
-def _steric_pairs(positions: np.ndarray, radius: float, strength: float):
-    """The pairs in steric contact and ``∂F_m/∂(r_m − r_p)`` of each (3×3).
+def _steric_pairs(positions: np.ndarray, radius: float, strength: float,
+                  exact: bool = False):
+    """The pairs in steric contact and the stiffness ``K`` the Jacobian gives each (3×3).
 
-    Returns ``(m, p, K)``: int arrays of shape (P,) and K of shape (P, 3, 3), for the
-    law of :func:`flagellum.forces.add_steric`; empty when ``strength`` is 0.
+    For the law of :func:`flagellum.forces.add_steric`, ``F_m = −F_p = G w³ D`` with
+    ``D = r_m − r_p``, ``w = (χ − |D|²)/(χ − 4a²)``, the exact stiffness is
+    ``∂F_m/∂D = G w² (w I − 6 D Dᵀ/(χ − 4a²))`` (``exact=True``, for tests). Its
+    isotropic part, and the part along ``D`` where the repulsion grows with the
+    separation (deep overlap), push the pair apart faster the more it moves: they make
+    the step's Jacobian ``I − βh M K`` nearly singular where segments overlap (Broyden
+    then diverged in more steps than without any steric term). The Jacobian keeps the
+    restoring part only: ``K = min(0, G w² (w − 6|D|²/(χ − 4a²))) D̂ D̂ᵀ``.
+
+    Returns ``(m, p, K)``: int arrays of shape (P,) and K of shape (P, 3, 3); empty when
+    ``strength`` is 0.
     """
     n = positions.shape[0]
     chi = 1.21 * 4.0 * radius * radius
@@ -137,7 +147,7 @@ def _steric_pairs(positions: np.ndarray, radius: float, strength: float):
                     count += 1
     pm = np.empty(count, dtype=np.int64)
     pp = np.empty(count, dtype=np.int64)
-    pk = np.empty((count, 3, 3))
+    pk = np.zeros((count, 3, 3))
     k = 0
     if count > 0:
         dv = np.empty(3)
@@ -149,10 +159,16 @@ def _steric_pairs(positions: np.ndarray, radius: float, strength: float):
                     d2 += dv[q] * dv[q]
                 if d2 < chi:
                     w = (chi - d2) / denom
-                    for a in range(3):
-                        for b in range(3):
-                            pk[k, a, b] = -strength * w * w * 6.0 * dv[a] * dv[b] / denom
-                        pk[k, a, a] += strength * w * w * w
+                    if exact:
+                        for a in range(3):
+                            for b in range(3):
+                                pk[k, a, b] = -strength * w * w * 6.0 * dv[a] * dv[b] / denom
+                            pk[k, a, a] += strength * w * w * w
+                    elif d2 > 0.0:  # along D only, where restoring
+                        along = min(0.0, strength * w * w * (w - 6.0 * d2 / denom)) / d2
+                        for a in range(3):
+                            for b in range(3):
+                                pk[k, a, b] = along * dv[a] * dv[b]
                     pm[k] = m
                     pp[k] = p
                     k += 1
@@ -173,9 +189,9 @@ def _configuration_columns(
     bending_stiffness: float,
     twist_stiffness: float,
     bh: float,
-    positions: np.ndarray,
-    steric_radius: float,
-    steric_strength: float,
+    pairs_m: np.ndarray,
+    pairs_p: np.ndarray,
+    pairs_k: np.ndarray,
     jac: np.ndarray,
 ) -> None:
     """``∂f/∂r₁`` and ``∂f/∂u`` columns for a frozen mobility.
@@ -186,17 +202,12 @@ def _configuration_columns(
     mapped through the frozen mobility, and assembled with the exact dependence
     of the residual on ``u_i`` itself (the identity and ``dexp⁻¹_u``).
 
-    The steric repulsion of :func:`flagellum.forces.add_steric` (strength
-    ``steric_strength``, 0 for none) is differentiated exactly: a pair ``m < p`` in
-    contact feels ``F_m = -F_p = G w³ D`` with ``D = r_m − r_p`` and
-    ``w = (χ − |D|²)/(χ − 4a²)``, so ``∂F_m/∂D = G w² (w I − 6 D Dᵀ/(χ − 4a²))``, and
-    ``D`` moves with the frames ``m … p`` only: ``∂D/∂u_i = −c (ΔL/2) ∂t_i/∂u_i`` with
-    ``c = 1`` at ``i = m, p`` and 2 between. At large amplitude and low S the rod folds
-    until segments two apart touch in every frame (S = 2, A ≥ 15, k = 2π); without
-    these terms Broyden diverged in a third of the steps there.
+    The steric repulsion enters through the contact pairs ``m < p`` and the stiffness
+    ``K = ∂F_m/∂D`` of each (:func:`_steric_pairs`), ``D = r_m − r_p``, ``F_p = −F_m``:
+    ``D`` moves with the frames ``m … p`` only, ``∂D/∂u_i = −c (ΔL/2) ∂t_i/∂u_i`` with
+    ``c = 1`` at ``i = m, p`` and 2 between.
     """
     n = frames.shape[0]
-    pairs_m, pairs_p, pairs_k = _steric_pairs(positions, steric_radius, steric_strength)
     n_pairs = pairs_m.shape[0]
     dforce = np.empty(3)
     size = 6 * n
@@ -323,7 +334,8 @@ def _configuration_columns(
 
 
 def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
-                         mobility: np.ndarray, *, steric: bool = True) -> np.ndarray:
+                         mobility: np.ndarray, *, steric: bool = True,
+                         exact_steric: bool = False) -> np.ndarray:
     """Jacobian (6N, 6N) of ``residual`` at ``unknowns`` with the mobility frozen at ``mobility``.
 
     Parameters
@@ -336,8 +348,12 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
     mobility : ndarray, shape (6N, 6N)
         The frozen mobility.
     steric : bool
-        Differentiate the steric repulsion of segments in contact (default); False
-        leaves it out (the stepper does for the authors' couplings: ``Stepper``).
+        Carry the restoring part of the steric repulsion of segments in contact
+        (default, :func:`_steric_pairs`); False leaves it out (the stepper does for the
+        authors' couplings: ``Stepper``).
+    exact_steric : bool
+        Differentiate the steric repulsion exactly instead (for tests: the result then
+        equals finite differences of the residual with the mobility frozen).
 
     Returns
     -------
@@ -347,6 +363,8 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
     size = x.size
     jac = np.empty((size, size), order="F")  # column by column, as getrf wants it
     residual.configure(x)
+    radius, strength = _steric_law(residual) if steric or exact_steric else (0.0, 0.0)
+    pairs = _steric_pairs(residual.positions, radius, strength, exact_steric)
     velocities = mobility @ residual.force_torque.reshape(-1)
     rod = residual.rod
     c = residual.coefficients
@@ -355,8 +373,7 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
     _configuration_columns(
         mobility, x, residual.old_quaternions, residual.quaternions, residual.frames,
         x[3 + 3 * n:].reshape(n - 1, 3), residual.active_moments, velocities, rod.spacing,
-        rod.bending_stiffness, rod.twist_stiffness, bh, residual.positions,
-        *(_steric_law(residual) if steric else (rod.radius, 0.0)), jac,
+        rod.bending_stiffness, rod.twist_stiffness, bh, *pairs, jac,
     )
     _constraint_columns(mobility, residual.frames, x, bh, rod.spacing, jac)
     return jac
