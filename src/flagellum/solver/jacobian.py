@@ -15,10 +15,11 @@ chosen matrix ``M₀``:
 
 The constraint-force columns are computed exactly (the residual is linear in
 ``λ``); the ``r₁`` and ``u`` columns from local differences of the one frame
-each ``u_i`` moves, plus the exact change of the steric repulsion between
-segments in contact (:class:`~flagellum.forces.StericRepulsion`; other external
-forces are left out). The matrix is LU-factorised once; Broyden's rank-one corrections are
-kept as vectors on top of the factorisation (:class:`InverseJacobian`), so each
+each ``u_i`` moves, plus the restoring part of the steric repulsion between
+segments in contact (:class:`~flagellum.forces.StericRepulsion`, see
+:func:`_steric_pairs`; other external forces are left out). The matrix is
+LU-factorised once; Broyden's rank-one corrections are kept as vectors on top of the
+factorisation (:class:`InverseJacobian`), so each
 iteration costs one triangular solve pair and ``O(k n)`` for ``k`` corrections.
 Where Broyden stops depends only on the residual and the tolerance, never on
 this approximation.

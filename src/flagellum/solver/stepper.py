@@ -158,12 +158,14 @@ class Stepper(HalvingSteps):
         Solve built-in models in the compiled kernel (default); False forces the
         Python iteration (for tests and new models).
     steric_jacobian : bool
-        Carry the steric repulsion of segments in contact in the approximate Jacobian
-        (default). With a symmetric positive mobility this takes Broyden from 101 to 38
-        iterations a step where the rod folds onto itself (S = 2, A = 20, k = 2π); with
-        the authors' couplings, whose mobility of overlapping segments is not positive,
-        it made 7 of 7 starts at A >= 22.5 (k = 2π) fail within 1.3 beats against 3 of 7
-        without, so :func:`~flagellum.simulation.build_stepper` turns it off for them.
+        Carry the restoring part of the steric repulsion of segments in contact in the
+        approximate Jacobian (default; :func:`flagellum.solver.jacobian._steric_pairs`).
+        With a positive mobility this takes Broyden from 101 to 45 iterations a step, and
+        the halvings from 267 to 161 in 8 beats, where the rod folds onto itself
+        (S = 2, A = 20, k = 2π: 1.9× faster). With the authors' couplings, whose
+        mobility of overlapping segments is not positive, it made 5 of 7 starts at
+        A >= 22.5 (k = 2π) fail within 1.3 beats against 3 of 7 without, so
+        :func:`~flagellum.simulation.build_stepper` turns it off for them.
     """
 
     def __init__(
