@@ -154,6 +154,17 @@ def test_per_beat_output_times_exact():
     assert (ds.iterations.values[1:] > 0).all()
 
 
+def _frozen_residual(r, frozen, forces=None):
+    """A step residual prepared as ``r`` is, with the mobility ``frozen`` (and ``forces``
+    instead of the rod's steric repulsion, when given)."""
+    from flagellum.solver.residual import StepResidual
+
+    fr = StepResidual(r.rod, frozen, forces)
+    fr.prepare(r.old_quaternions, r.old_positions, r.older_positions, r.old_increments,
+               r.active_moments, r.coefficients)
+    return fr
+
+
 def test_approximate_jacobian_is_exact_for_frozen_mobility():
     """The compiled Jacobian kernel equals finite differences of the residual with the
     mobility frozen, and is close to the full Jacobian (the mobility changes slowly)."""
@@ -162,7 +173,6 @@ def test_approximate_jacobian_is_exact_for_frozen_mobility():
         approximate_jacobian,
         finite_difference_jacobian,
     )
-    from flagellum.solver.residual import StepResidual
 
     cfg = small(time={"dt": 1e-4, "steps": 3}, initial={"perturbation": 1e-3})
     stepper = build_stepper(cfg)
@@ -174,9 +184,7 @@ def test_approximate_jacobian_is_exact_for_frozen_mobility():
                         state.constraint_forces.ravel()])
     r.configure(x)
     frozen = FrozenMobility(r.hydrodynamics.mobility(r.positions, r.tangents).copy())
-    fr = StepResidual(r.rod, frozen)
-    fr.prepare(r.old_quaternions, r.old_positions, r.older_positions, r.old_increments,
-               r.active_moments, r.coefficients)
+    fr = _frozen_residual(r, frozen)
     analytic = approximate_jacobian(fr, x, frozen.matrix)
     scale = np.abs(analytic).max()
     assert np.abs(analytic - finite_difference_jacobian(fr, x)).max() < 1e-5 * scale
@@ -196,7 +204,6 @@ def test_approximate_jacobian_carries_the_steric_contact():
         approximate_jacobian,
         finite_difference_jacobian,
     )
-    from flagellum.solver.residual import StepResidual
 
     cfg = small(time={"dt": 1e-4, "steps": 3}, initial={"perturbation": 1e-3})
     stepper = build_stepper(cfg)
@@ -213,9 +220,7 @@ def test_approximate_jacobian_carries_the_steric_contact():
     assert max(gap) < 2.2 * r.rod.radius  # both pairs inside the steric range
     frozen = FrozenMobility(r.hydrodynamics.mobility(r.positions, r.tangents).copy())
     steric = StericRepulsion(r.rod.radius, 1e4)
-    fr = StepResidual(r.rod, frozen, [steric])
-    fr.prepare(r.old_quaternions, r.old_positions, r.older_positions, r.old_increments,
-               r.active_moments, r.coefficients)
+    fr = _frozen_residual(r, frozen, [steric])
     fd = finite_difference_jacobian(fr, x)
     exact = approximate_jacobian(fr, x, frozen.matrix, exact_steric=True)
     scale = np.abs(fd).max()

@@ -117,9 +117,9 @@ def _children(pid: int) -> list[int]:
     return [c.pid for c in psutil.Process(pid).children(recursive=True)]
 
 
-def test_killed_sweep_resumes_to_the_same_table(tmp_path, reference):
-    import psutil
-
+def _sweep_with_a_run_in_progress(tmp_path: Path):
+    """The 2×2 sweep started by the CLI on 2 workers, returned once a run file is
+    half-written: ``(sweep file, catalogue, process, its child pids)``."""
     path = write_sweep(tmp_path)
     cat = tmp_path / "cat"
     proc = cli(str(path), "--workers", "2")
@@ -128,13 +128,24 @@ def test_killed_sweep_resumes_to_the_same_table(tmp_path, reference):
         assert proc.poll() is None, proc.communicate()
         assert time.monotonic() < deadline, "no run started"
         time.sleep(0.02)
-    children = _children(proc.pid)
+    return path, cat, proc, _children(proc.pid)
+
+
+def _assert_gone(pids: list[int]) -> None:
+    """Every one of ``pids`` has ended within 5 s."""
+    import psutil
+
+    _, alive = psutil.wait_procs([psutil.Process(c) for c in pids if psutil.pid_exists(c)],
+                                 timeout=5)
+    assert not alive
+
+
+def test_killed_sweep_resumes_to_the_same_table(tmp_path, reference):
+    path, cat, proc, children = _sweep_with_a_run_in_progress(tmp_path)
     proc.send_signal(signal.SIGKILL)
     proc.wait()  # not communicate(): an orphan would hold the pipes open
     # the workers die with the sweep: no orphan goes on writing run files
-    _, alive = psutil.wait_procs([psutil.Process(c) for c in children
-                                  if psutil.pid_exists(c)], timeout=5)
-    assert not alive
+    _assert_gone(children)
     at_kill = snapshot(cat / "runs")
     time.sleep(1.5)
     assert snapshot(cat / "runs") == at_kill
@@ -159,24 +170,13 @@ def test_killed_sweep_resumes_to_the_same_table(tmp_path, reference):
 def test_sigterm_stops_a_sweep_as_ctrl_c_does(tmp_path, reference):
     """A cluster's time limit sends SIGTERM: the sweep asks its workers to commit, exits
     130 saying what was kept, and a restart ends with the uninterrupted table."""
-    import psutil
 
-    path = write_sweep(tmp_path)
-    cat = tmp_path / "cat"
-    proc = cli(str(path), "--workers", "2")
-    deadline = time.monotonic() + 120
-    while not _in_progress(cat):
-        assert proc.poll() is None, proc.communicate()
-        assert time.monotonic() < deadline, "no run started"
-        time.sleep(0.02)
-    children = _children(proc.pid)
+    path, cat, proc, children = _sweep_with_a_run_in_progress(tmp_path)
     proc.send_signal(signal.SIGTERM)
     _, err = proc.communicate(timeout=60)
     assert proc.returncode == 130, err
     assert "interrupted" in err and str(cat) in err
-    _, alive = psutil.wait_procs([psutil.Process(c) for c in children
-                                  if psutil.pid_exists(c)], timeout=5)
-    assert not alive
+    _assert_gone(children)
     again = run_sweep(load_sweep(path), serial=True)
     assert again.executed >= 1
     assert table(cat) == table(reference)
