@@ -272,14 +272,68 @@ def test_sliding_control_writes_sliding_and_force_to_the_run_file(tmp_path):
     assert np.abs(d[-1]).max() > 1e-4
 
 
-def test_a_cosserat_run_file_cannot_be_resumed_yet(tmp_path):
+def resumable_config(**time):
+    """A sliding-controlled rod whose every step uses the PID and BDF2 history."""
+    return cosserat_config(filament={"axoneme_diameter": 0.05},
+                           axoneme={"driving": "sliding_control", "prescribed_force": 4.0,
+                                    "alpha": 0.002, "beta": -2.0, "gamma": 0.05},
+                           time=time, output={"every": 2})
+
+
+FRAME_AND_EXTRA = ("time", "step", "position", "quaternion", "iterations", "retries",
+                   "unconverged", "sliding", "active_force", "shear")
+
+
+@pytest.mark.parametrize("cut", ["interrupted", "extended"])
+def test_a_resumed_cosserat_run_repeats_the_uninterrupted_one_bit_for_bit(tmp_path, cut):
+    """Stopped part-way (SIGINT after step 7, between two saved frames; or a shorter run
+    then a longer beat_cycles) and resumed: every frame and every extra variable equals
+    the uninterrupted run's exactly (the checkpoint holds the whole CosseratState, the
+    inverse Jacobian with its Broyden corrections and the step control)."""
+    import os
+    import signal
+
+    from flagellum.simulation import run
+    from flagellum.store import open_run, read_checkpoint
+
+    cfg = resumable_config(beat_cycles=0.25)
+    whole = run(cfg, tmp_path / "whole.nc")
+    part = tmp_path / "part.nc"
+    if cut == "interrupted":
+        def stop(fraction, time, steps):  # noqa: ARG001
+            if steps == 7:
+                os.kill(os.getpid(), signal.SIGINT)
+
+        with pytest.raises(KeyboardInterrupt):
+            run(cfg, part, progress=stop)
+        checkpoint, attrs = read_checkpoint(part, CosseratState)
+        assert attrs["status"] == "interrupted by SIGINT"
+        assert (checkpoint.state.step, checkpoint.frames) == (7, 4)  # between two frames
+    else:
+        run(resumable_config(beat_cycles=0.1), part)
+    checkpoint = read_checkpoint(part, CosseratState)[0]
+    assert checkpoint.inverse is not None and checkpoint.state.previous_step > 0.0
+    resumed = run(cfg, part, resume=True)
+    assert whole.completed and resumed.completed and resumed.steps == whole.steps
+    a, b = open_run(tmp_path / "whole.nc"), open_run(part)
+    assert a.sizes["time"] == b.sizes["time"] == 8
+    for name in FRAME_AND_EXTRA:
+        np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
+    assert np.abs(a.active_force.values[-1]).max() > 0.0
+
+
+def test_a_cosserat_run_of_a_version_without_its_checkpoint_is_refused_clearly(tmp_path):
+    import h5py
+
     from flagellum import simulate
     from flagellum.simulation import ResumeError, run
 
     cfg = cosserat_config(time={"beat_cycles": 0.05})
     path = tmp_path / "run.nc"
     simulate(cfg, path)
-    with pytest.raises(ResumeError, match="cosserat"):
+    with h5py.File(path / "checkpoint.nc", "a") as f:  # as the earlier versions wrote it
+        del f["checkpoint"]
+    with pytest.raises(ResumeError, match="Cosserat runs written before"):
         run(cfg, path, resume=True)
 
 

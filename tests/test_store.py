@@ -288,6 +288,64 @@ def test_a_checkpoint_round_trips(tmp_path):
     assert attrs["status"] == "running"
 
 
+def _cosserat_state(n: int, rng: np.random.Generator):
+    """A CosseratState whose every field holds its own random numbers."""
+    from dataclasses import fields
+
+    from flagellum.cosserat import CosseratState
+
+    q = np.zeros((n, 4))
+    q[:, 0] = 1.0
+    state = CosseratState.at_rest(np.zeros(3), q, 0.1)
+    for f in fields(state):
+        value = getattr(state, f.name)
+        if isinstance(value, np.ndarray):
+            setattr(state, f.name, rng.standard_normal(value.shape))
+    state.time, state.step, state.last_step, state.previous_step = 0.7, 9, 0.01, 0.02
+    return state
+
+
+def test_a_cosserat_checkpoint_holds_every_field_of_its_state(tmp_path):
+    """Every field of CosseratState (histories included) and an inverse Jacobian of the
+    Cosserat size 9N - 3 come back exactly; a Kirchhoff reader refuses it, and a Kirchhoff
+    checkpoint keeps the layout of earlier versions (no state_model attribute)."""
+    from dataclasses import fields
+
+    from flagellum.cosserat import CosseratState
+    from flagellum.store import RunFileError
+
+    n, size = 5, 9 * 5 - 3
+    rng = np.random.default_rng(3)
+    state = _cosserat_state(n, rng)
+    inverse = {"lu": rng.standard_normal((size, size)), "pivots": np.arange(size),
+               "corrections_a": rng.standard_normal((3, size)),
+               "corrections_b": rng.standard_normal((3, size))}
+    writer = RunWriter(tmp_path / "c.nc", n, {"segments": n})
+    writer.add(state, 0, 0)
+    writer.commit(Checkpoint(state, inverse, 0.5, False, 1, {"h": 0.25}, 2), "running")
+    cp, _ = read_checkpoint(tmp_path / "c.nc", CosseratState)
+    assert isinstance(cp.state, CosseratState)
+    for f in fields(state):
+        np.testing.assert_array_equal(getattr(cp.state, f.name), getattr(state, f.name),
+                                      err_msg=f.name)
+    for key, value in inverse.items():
+        np.testing.assert_array_equal(cp.inverse[key], value, err_msg=key)
+    assert (cp.inverse_step, cp.stale, cp.control["h"], cp.unconverged_since_frame) == \
+        (0.5, False, 0.25, 2)
+    with pytest.raises(RunFileError, match="'cosserat' rod model, not of the Kirchhoff"):
+        read_checkpoint(tmp_path / "c.nc")
+    kirchhoff = RunWriter(tmp_path / "k.nc", n, {"segments": n})
+    kirchhoff.add(_state(n), 0, 0)
+    kirchhoff.commit(Checkpoint(_state(n), None, 0.0, True, 1, {}), "running")
+    with h5py.File(tmp_path / "k.nc" / "checkpoint.nc", "r") as f:
+        g = f["checkpoint"]
+        assert "state_model" not in g.attrs
+        assert sorted(k for k in g if isinstance(g[k], h5py.Dataset) and k in
+                      RodState.ARRAYS) == sorted(RodState.ARRAYS)
+    with pytest.raises(RunFileError, match="Kirchhoff rod, not of the 'cosserat'"):
+        read_checkpoint(tmp_path / "k.nc", CosseratState)
+
+
 def test_extra_per_frame_variables_are_written_in_every_chunk_and_read_back(tmp_path):
     """A model's declared extra variables (ExtraVariables) go into every chunk beside the
     frames, read back concatenated across chunks (read_run, open_run with their

@@ -31,6 +31,7 @@ from threadpoolctl import threadpool_limits
 
 from flagellum.config import ConfigError, SimulationConfig
 from flagellum.cosserat.setup import build_cosserat_stepper, cosserat_initial_state
+from flagellum.cosserat.solver import CosseratState
 from flagellum.cosserat.store import frame_variables
 from flagellum.driving import TravellingWave
 from flagellum.forces import ExternalForce, StericRepulsion
@@ -405,18 +406,18 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
     target = Path(path) if to_file else None
     cosserat = cfg.filament.model == "cosserat"
     extras = frame_variables(n) if cosserat else None  # the model's per-frame variables
-    if resume and cosserat:
-        raise ResumeError("cannot resume: a [filament] model = \"cosserat\" run keeps no "
-                          "checkpoint yet (run it again with --force)")
     if resume:
         if not to_file:
             raise ResumeError("resume needs the path of the run file to continue")
         if not target.exists():
             raise ResumeError(f"cannot resume: {target} does not exist")
         try:
-            checkpoint, stored = read_checkpoint(target)
+            checkpoint, stored = read_checkpoint(target, CosseratState if cosserat else None)
         except RunFileError as exc:
-            raise ResumeError(f"cannot resume: {exc}") from exc
+            old = " (Cosserat runs written before their checkpoint existed cannot be " \
+                "continued: run it again with --force)" if cosserat and \
+                "no checkpoint group" in str(exc) else ""
+            raise ResumeError(f"cannot resume: {exc}{old}") from exc
         from flagellum.config import config_from_toml
 
         diffs = _same_physics(config_from_toml(str(stored["config_toml"])), cfg)
@@ -448,9 +449,7 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
     status = "running"
     settle = _settle_monitor(cfg, target if resume else None, writer)
 
-    def _checkpoint() -> Checkpoint | None:
-        if cosserat:  # no checkpoint: the file says it cannot be resumed
-            return None
+    def _checkpoint() -> Checkpoint:
         inverse, inverse_step, stale = stepper.jacobian_state()
         return Checkpoint(state=state, inverse=inverse, inverse_step=inverse_step, stale=stale,
                           frames=writer.frames, control=control.state(),

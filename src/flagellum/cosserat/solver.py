@@ -21,6 +21,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, fields
+from typing import ClassVar
 
 import numba
 import numpy as np
@@ -89,7 +90,15 @@ class CosseratState:
         ``σ`` along the joint frame ``(d1, d2, d3)`` now.
     last_step, previous_step : float
         Sizes of the last two (sub-)steps (0 before the first).
+
+    Notes
+    -----
+    A run's checkpoint holds every field (:mod:`flagellum.store.checkpoint`, as the
+    state model named :attr:`CHECKPOINT_MODEL`), so that ``--resume`` continues exactly.
     """
+
+    #: the name of this state in a run's checkpoint (``state_model``)
+    CHECKPOINT_MODEL: ClassVar[str] = "cosserat"
 
     time: float
     step: int
@@ -396,13 +405,22 @@ class CosseratStepper(HalvingSteps):
         self.inverse: InverseJacobian | None = None
         self.last_failure = ""
 
-    def jacobian_state(self) -> tuple[None, float, bool]:
-        """No Jacobian is carried between runs: ``(None, 0, True)`` (the run loop's interface)."""
-        return None, 0.0, True
+    def jacobian_state(self) -> tuple[dict[str, np.ndarray] | None, float, bool]:
+        """What the next step needs of the Jacobian: ``(arrays, β h, stale)``.
 
-    def restore_jacobian(self, arrays, step: float, stale: bool) -> None:  # noqa: ARG002
-        """Start afresh: the next step computes its own Jacobian."""
-        self.inverse = None
+        ``arrays`` (:meth:`InverseJacobian.arrays`) is the inverse Jacobian with its
+        Broyden corrections, which the next step starts from (None, stale, when there
+        is none and the next step computes one); for a run's checkpoint.
+        """
+        if self.inverse is None:
+            return None, 0.0, True
+        return self.inverse.arrays(), self.inverse.step, False
+
+    def restore_jacobian(self, arrays: dict[str, np.ndarray] | None, step: float,
+                         stale: bool) -> None:
+        """Restore the state returned by :meth:`jacobian_state` (for resuming)."""
+        self.inverse = None if arrays is None or stale else \
+            InverseJacobian.from_arrays(arrays, step)
 
     def _moments(self, time: float) -> np.ndarray:
         if self.driving is None:

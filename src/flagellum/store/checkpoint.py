@@ -1,12 +1,31 @@
-"""The checkpoint of a run: what ``--resume`` needs to continue exactly, as a NetCDF group."""
+"""The checkpoint of a run: what ``--resume`` needs to continue exactly, as a NetCDF group.
+
+The Kirchhoff rod's state (:class:`~flagellum.state.RodState`) is written in the layout
+of every earlier version (its arrays over dimensions ``n``, ``joint``, ``three``,
+``four``). Another rod model's state is any dataclass with the scalar fields ``time``,
+``step``, ``last_step``, ``previous_step``, the rest arrays whose first axis is the
+segments (N) or the joints (N − 1), and a class attribute ``CHECKPOINT_MODEL`` naming
+it: its checkpoint carries the attribute ``state_model`` (the name) and every array
+field, and is read back only as that class (``read_checkpoint_group(g, state_class)``).
+A group without ``state_model`` is a Kirchhoff rod's, as before.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
+from typing import Any
 
 import numpy as np
 
 from flagellum.state import RodState
+from flagellum.store.errors import RunFileError
+
+#: the scalar fields of every state (attributes of the group)
+_SCALARS = {"time": float, "step": int, "last_step": float, "previous_step": float}
+#: the attribute naming a rod model's state (absent for the Kirchhoff rod)
+STATE_MODEL_ATTR = "state_model"
+#: names of the component axes of a model state's arrays
+_COMPONENT_DIMS = {2: "two", 3: "three", 4: "four"}
 
 
 @dataclass
@@ -15,8 +34,10 @@ class Checkpoint:
 
     Attributes
     ----------
-    state : RodState
-        Everything the next step's equations depend on.
+    state : RodState or a rod model's state
+        Everything the next step's equations depend on (another model's state: a
+        dataclass with ``CHECKPOINT_MODEL``, e.g.
+        :class:`flagellum.cosserat.CosseratState`).
     inverse : dict of ndarray, or None
         The approximate inverse Jacobian carried into the next step
         (:meth:`flagellum.solver.jacobian.InverseJacobian.arrays`).
@@ -33,7 +54,7 @@ class Checkpoint:
         into the next frame's ``unconverged``).
     """
 
-    state: RodState
+    state: Any
     inverse: dict | None
     inverse_step: float
     stale: bool
@@ -54,12 +75,15 @@ def write_checkpoint_group(f, cp: Checkpoint) -> None:
     g.attrs["jacobian_stale"] = int(cp.stale)
     g.attrs["unconverged_since_frame"] = int(cp.unconverged_since_frame)
     n = s.positions.shape[0]
-    g.dimensions = {"n": n, "joint": n - 1, "three": 3, "four": 4, "unknown": 6 * n}
-    for name in RodState.ARRAYS:
-        arr = getattr(s, name)
-        dims = ("joint", "three") if arr.shape[0] == n - 1 else (
-            ("n", "four") if arr.shape[1] == 4 else ("n", "three"))
-        g.create_variable(name, dims, data=arr)
+    if isinstance(s, RodState):  # the layout of every earlier version
+        g.dimensions = {"n": n, "joint": n - 1, "three": 3, "four": 4, "unknown": 6 * n}
+        for name in RodState.ARRAYS:
+            arr = getattr(s, name)
+            dims = ("joint", "three") if arr.shape[0] == n - 1 else (
+                ("n", "four") if arr.shape[1] == 4 else ("n", "three"))
+            g.create_variable(name, dims, data=arr)
+    else:
+        _write_model_state(g, s, n)
     g.attrs["inverse_step"] = float(cp.inverse_step)
     for key, value in cp.control.items():
         g.attrs[f"control_{key}"] = value
@@ -67,19 +91,79 @@ def write_checkpoint_group(f, cp: Checkpoint) -> None:
     if cp.inverse is not None:
         h = g.create_group("inverse_jacobian")
         corrections = cp.inverse["corrections_a"].shape[0]
-        h.dimensions = {"row": 6 * n, "col": 6 * n, "correction": corrections}
+        size = cp.inverse["lu"].shape[0]  # 6N for the Kirchhoff rod, 9N - 3 the Cosserat
+        h.dimensions = {"row": size, "col": size, "correction": corrections}
         h.create_variable("lu", ("row", "col"), data=cp.inverse["lu"])
         h.create_variable("pivots", ("row",), data=cp.inverse["pivots"])
         h.create_variable("corrections_a", ("correction", "col"), data=cp.inverse["corrections_a"])
         h.create_variable("corrections_b", ("correction", "col"), data=cp.inverse["corrections_b"])
 
 
-def read_checkpoint_group(g) -> Checkpoint:
-    """The checkpoint stored in the h5netcdf group ``g``."""
-    arrays = {name: np.array(g[name][:]) for name in RodState.ARRAYS}
-    state = RodState(time=float(g.attrs["time"]), step=int(g.attrs["step"]),
-                     last_step=float(g.attrs["last_step"]),
-                     previous_step=float(g.attrs["previous_step"]), **arrays)
+def _array_fields(state_class: type) -> list[str]:
+    """The array fields of a model's state dataclass (all but the scalars)."""
+    return [f.name for f in fields(state_class) if f.name not in _SCALARS]
+
+
+def _write_model_state(g, state: Any, n: int) -> None:
+    """Write a rod model's state (not a :class:`RodState`): ``state_model`` and every
+    array field, over ``n``/``joint`` (first axis) and ``two``/``three``/``four``."""
+    model = getattr(type(state), "CHECKPOINT_MODEL", None)
+    if not model:
+        raise TypeError(f"{type(state).__name__} has no CHECKPOINT_MODEL: it cannot be "
+                        "checkpointed")
+    g.attrs[STATE_MODEL_ATTR] = str(model)
+    names = _array_fields(type(state))
+    arrays = {name: np.asarray(getattr(state, name)) for name in names}
+    g.dimensions = {"n": n, "joint": n - 1, **{d: k for k, d in _COMPONENT_DIMS.items()
+                                               if any(a.shape[1:] == (k,)
+                                                      for a in arrays.values())}}
+    for name, arr in arrays.items():
+        first = {n: "n", n - 1: "joint"}.get(arr.shape[0]) if arr.ndim else None
+        if first is None or arr.ndim > 2 or (arr.ndim == 2 and arr.shape[1] not in
+                                             _COMPONENT_DIMS):
+            raise ValueError(f"{type(state).__name__}.{name} of shape {arr.shape} is not "
+                             "(N,), (N - 1,) or (N or N - 1, 2 to 4)")
+        dims = (first,) if arr.ndim == 1 else (first, _COMPONENT_DIMS[arr.shape[1]])
+        g.create_variable(name, dims, data=arr)
+
+
+def _read_state(g, state_class: type | None) -> Any:
+    """The state of the group ``g``: a :class:`RodState`, or ``state_class``'s."""
+    scalars = {name: kind(g.attrs[name]) for name, kind in _SCALARS.items()}
+    model = g.attrs.get(STATE_MODEL_ATTR)
+    model = None if model is None else str(model)
+    wanted = None if state_class in (None, RodState) else \
+        str(getattr(state_class, "CHECKPOINT_MODEL", ""))
+    if model != wanted:
+        def name(m: str | None) -> str:
+            return "the Kirchhoff rod" if m is None else f"the {m!r} rod model"
+
+        raise RunFileError(f"the checkpoint holds the state of {name(model)}, not of "
+                           f"{name(wanted)}")
+    if model is None:
+        arrays = {name: np.array(g[name][:]) for name in RodState.ARRAYS}
+        return RodState(**scalars, **arrays)
+    return state_class(**scalars, **{name: np.array(g[name][:])
+                                     for name in _array_fields(state_class)})
+
+
+def read_checkpoint_group(g, state_class: type | None = None) -> Checkpoint:
+    """The checkpoint stored in the h5netcdf group ``g``.
+
+    Parameters
+    ----------
+    g : h5netcdf.Group
+        Group ``checkpoint``.
+    state_class : type, optional
+        The state dataclass of the run's rod model (with ``CHECKPOINT_MODEL``); None or
+        :class:`RodState` for the Kirchhoff rod.
+
+    Raises
+    ------
+    RunFileError
+        If the group holds another model's state than ``state_class``.
+    """
+    state = _read_state(g, state_class)
     inverse = None
     if int(g.attrs["has_inverse"]):
         h = g.groups["inverse_jacobian"]

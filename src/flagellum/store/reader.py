@@ -196,8 +196,18 @@ def _extra_attributes(path: Path, attrs: dict[str, Any]) -> dict[str, dict[str, 
         return {}
 
 
-def read_checkpoint(path: str | os.PathLike[str]) -> tuple[Checkpoint, dict]:
+def read_checkpoint(path: str | os.PathLike[str], state_class: type | None = None
+                    ) -> tuple[Checkpoint, dict]:
     """Read the checkpoint and root attributes of a run (either format).
+
+    Parameters
+    ----------
+    path : path-like
+        The run.
+    state_class : type, optional
+        The state dataclass of the run's rod model (e.g.
+        :class:`flagellum.cosserat.CosseratState`); None for the Kirchhoff rod
+        (:mod:`flagellum.store.checkpoint`).
 
     Returns
     -------
@@ -208,7 +218,8 @@ def read_checkpoint(path: str | os.PathLike[str]) -> tuple[Checkpoint, dict]:
     Raises
     ------
     RunFileError
-        If it cannot be read, or has no checkpoint (not written by ``flagellum simulate``).
+        If it cannot be read, has no checkpoint (not written by ``flagellum simulate``),
+        or its checkpoint holds another rod model's state than ``state_class``.
     """
     import h5netcdf
 
@@ -219,7 +230,7 @@ def read_checkpoint(path: str | os.PathLike[str]) -> tuple[Checkpoint, dict]:
             if "checkpoint" not in f.groups:
                 raise RunFileError(f"{path} has no checkpoint group: it was not written by "
                                    "flagellum simulate, so it cannot be resumed")
-            checkpoint = read_checkpoint_group(f.groups["checkpoint"])
+            checkpoint = read_checkpoint_group(f.groups["checkpoint"], state_class)
     except (OSError, KeyError) as exc:
         raise RunFileError(f"{path} is not a readable run file ({exc})") from None
     return checkpoint, run_attributes(path)
