@@ -34,6 +34,7 @@ from flagellum.rod.cosserat import (
 )
 from flagellum.rod.kirchhoff import RodParameters, joint_strains
 from flagellum.rotations import exp_map_many, quat_mul_many
+from flagellum.solver.residual import StepCoefficients
 from flagellum.solver.stepper import Stepper
 from flagellum.state import RodState
 
@@ -420,3 +421,135 @@ def test_kirchhoff_configurations_serialise_as_before_so_sweep_keys_do_not_chang
     assert "axoneme" not in d and "model" not in d["filament"]
     assert "axoneme" not in cfg.to_toml()
     assert run_key(cfg) != run_key(cosserat_config())
+
+
+# -- the saturating motor law: f^a + α ḟ^a = f0 + β Δ + γ Δ̇ − κ3 Δ³ ----------------------
+
+
+def _law_inputs(seed: int = 5):
+    rng = np.random.default_rng(seed)
+    return [rng.standard_normal(7) * 0.1 for _ in range(5)]
+
+
+@pytest.mark.parametrize("coefficients", [StepCoefficients.backward_euler(0.01),
+                                          StepCoefficients.bdf2(0.01, 0.013)])
+def test_the_discrete_saturating_law_is_the_multistep_form_of_its_equation(coefficients):
+    """The new force satisfies f + α D(f) = f0 + β Δ + γ D(Δ) − κ3 Δ³ with the step's
+    multistep derivative D(x) = (x − a₁ x(t) − a₂ x(t−h'))/(βh), and the steady force is
+    f0 + β Δ − κ3 Δ³."""
+    law = SlidingControl(alpha=0.3, beta=-2.0, gamma=0.7, axoneme_diameter=0.1,
+                         prescribed_force=0.4, cubic_gain=5e3)
+    d, d1, d2, f1, f2 = _law_inputs()
+    f = law.force(d, d1, d2, f1, f2, coefficients)
+    c = coefficients
+
+    def rate(x, x1, x2):
+        return (x - c.a1 * x1 - c.a2 * x2) / (c.beta * c.step)
+
+    np.testing.assert_allclose(f + 0.3 * rate(f, f1, f2),
+                               0.4 - 2.0 * d + 0.7 * rate(d, d1, d2) - 5e3 * d**3,
+                               rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(law.rest_force(d), 0.4 - 2.0 * d - 5e3 * d**3, rtol=1e-14)
+    # the cubic term acts: here it moves the force by more than 10 %
+    linear = SlidingControl(0.3, -2.0, 0.7, 0.1, prescribed_force=0.4)
+    assert np.abs(f - linear.force(d, d1, d2, f1, f2, c)).max() > 0.1 * np.abs(f).max()
+
+
+def test_cubic_gain_zero_is_the_linear_law_bit_for_bit():
+    """κ3 = 0 computes the force exactly as the linear law's formula did (the same
+    floating-point operations), and a configuration with cubic_gain = 0 serialises, and
+    keys its sweep runs, exactly as one written before the key existed."""
+    from flagellum.config import config_from_toml
+    from flagellum.sweep.keys import run_key
+
+    d, d1, d2, f1, f2 = _law_inputs(8)
+    for c in (StepCoefficients.backward_euler(0.02), StepCoefficients.bdf2(0.02, 0.011)):
+        law = SlidingControl(alpha=0.3, beta=-2.0, gamma=0.7, axoneme_diameter=0.1,
+                             prescribed_force=0.4, cubic_gain=0.0)
+        bh = c.beta * c.step
+        rate = (d - c.a1 * d1 - c.a2 * d2) / bh
+        memory = (0.3 / bh) * (c.a1 * f1 + c.a2 * f2)
+        before = (0.4 + -2.0 * d + 0.7 * rate + memory) / (1.0 + 0.3 / bh)  # the old code
+        np.testing.assert_array_equal(law.force(d, d1, d2, f1, f2, c), before)
+        np.testing.assert_array_equal(law.rest_force(d), 0.4 + -2.0 * d)
+    motors = {"driving": "sliding_control", "prescribed_force": 4.0, "alpha": 0.002,
+              "beta": -2.0, "gamma": 0.05}
+    cfg = cosserat_config(filament={"axoneme_diameter": 0.05}, axoneme=motors)
+    zero = cosserat_config(filament={"axoneme_diameter": 0.05},
+                           axoneme={**motors, "cubic_gain": 0.0})
+    assert zero == cfg and zero.to_dict() == cfg.to_dict()
+    assert "cubic_gain" not in zero.to_toml()
+    assert run_key(zero) == "abfcc1a6e5a8b319"  # the key of this point before the key existed
+    on = cosserat_config(filament={"axoneme_diameter": 0.05},
+                         axoneme={**motors, "cubic_gain": 3e6})
+    assert on.to_dict()["axoneme"]["cubic_gain"] == 3e6
+    assert config_from_toml(on.to_toml()) == on and run_key(on) != run_key(cfg)
+
+
+@pytest.mark.parametrize("value", [-1.0, float("nan"), float("inf"), "big"])
+def test_cubic_gain_is_validated(value):
+    from flagellum import SimulationConfig
+    from flagellum.config import ConfigError
+
+    with pytest.raises(ConfigError, match=r"\[axoneme\] cubic_gain") as err:
+        SimulationConfig(filament={"model": "cosserat", "shear_stiffness": 1.0},
+                         axoneme={"cubic_gain": value})
+    assert "κ3" in str(err.value) or "number" in str(err.value)
+    with pytest.raises(ValueError, match="cubic_gain"):
+        SlidingControl(0.0, 0.0, 0.0, 0.1, cubic_gain=value if isinstance(value, float)
+                       else -1.0)
+
+
+def test_a_saturated_run_saves_force_and_sliding_that_obey_the_law(tmp_path):
+    """Through the configuration: with α = γ = 0 the converged steps give f^a = f0 + β Δ
+    − κ3 Δ³ at every saved frame (the force law is inside the step's residual, so its
+    Newton–Broyden solve sees the cubic term), and the term changes the bend."""
+    from flagellum import simulate
+
+    motors = {"driving": "sliding_control", "prescribed_force": 4.0, "beta": -2.0}
+    law = {**motors, "cubic_gain": 1e9}
+    ds = simulate(cosserat_config(filament={"axoneme_diameter": 0.05}, axoneme=law))
+    linear = simulate(cosserat_config(filament={"axoneme_diameter": 0.05}, axoneme=motors))
+    f, d = ds.active_force.values, ds.sliding.values
+    np.testing.assert_allclose(f, 4.0 - 2.0 * d - 1e9 * d**3, rtol=0, atol=1e-12)
+    assert np.abs(d[-1] - linear.sliding.values[-1]).max() > 1e-3 * np.abs(d[-1]).max()
+
+
+def _clamped_sliding_peaks(cubic_gain: float, periods: int, steps_per_period: int = 30
+                           ) -> list[float]:
+    """Largest |Δ| in each period of the clamped rod (N = 20, planar, RFT, a_t = 0.1 L,
+    ᾱ = 0.01, γ̄ = 0.2: above the Hopf onset γ̄_c = 0.164) started from a 10⁻² rad bend."""
+    from flagellum.cosserat.onset import rft_normal_drag
+
+    n, radius, axoneme = 20, 0.01, 0.1
+    dl = 1.0 / n
+    zeta = rft_normal_drag(radius, 1.0, 1.0)
+    control = SlidingControl(0.01 * zeta, 0.0, 0.2 * zeta / axoneme**2,
+                             axoneme_diameter=axoneme, cubic_gain=cubic_gain)
+    stepper = CosseratStepper(RodParameters.reference(n, radius, dl, 1.0, 1.0),
+                              ShearStiffness.of(1e6), rft(n, radius), control=control,
+                              tolerance=1e-8, max_iterations=200)
+    state = CosseratState.at_rest(np.zeros(3), planar(1e-2 * (np.arange(n) + 0.5) * dl), dl,
+                                  control)
+    stepper.residual.clamp_base(state, 1e4, 1e3)
+    h = 2 * np.pi * zeta / 197.0 / steps_per_period  # the linear ω̄_c = 197
+    peaks = []
+    for p in range(periods):
+        top = 0.0
+        for i in range(1, steps_per_period + 1):
+            state, _ = stepper.advance(state, (p * steps_per_period + i) * h)
+            top = max(top, float(np.abs(state.sliding).max()))
+        peaks.append(top)
+    return peaks
+
+
+def test_the_cubic_saturation_bounds_the_beat_above_onset():
+    """Above the onset the linear law's sliding grows four-fold a period (and the step
+    fails in the third, the rod folding); with κ3 = 3·10⁶ it levels off at |Δ| ≈ 0.06
+    (0.6 rad of cross-section rotation) within 2 % a period by the fourth."""
+    linear = _clamped_sliding_peaks(0.0, 2)
+    saturated = _clamped_sliding_peaks(3e6, 4)
+    assert linear[1] > 3.0 * linear[0]
+    assert saturated[1] > 2.0 * saturated[0]  # it did start to beat
+    assert saturated[3] < 1.03 * saturated[2] and saturated[3] < 0.08
+    assert linear[1] > 1.4 * saturated[1]

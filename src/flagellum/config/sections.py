@@ -351,7 +351,10 @@ class PhysicalConfig(Section):
 class AxonemeConfig(Section):
     """``[axoneme]``: the motors of the Cosserat rod (only with ``[filament] model =
     "cosserat"``): the ``[driving]`` moment, or the sliding control of eq. 8.15,
-    ``f^a + α ∂f^a/∂t = f0 + β Δ + γ ∂Δ/∂t``."""
+    ``f^a + α ∂f^a/∂t = f0 + β Δ + γ ∂Δ/∂t``, with the optional saturation
+    ``− κ3 Δ³`` on its right-hand side (``cubic_gain``, force / length⁴, ≥ 0; default 0,
+    the linear law, and then absent from :meth:`to_dict`, so that the TOML and sweep run
+    key of every configuration written before it existed are unchanged)."""
 
     section: ClassVar[str] = "axoneme"
 
@@ -361,6 +364,15 @@ class AxonemeConfig(Section):
     gamma: Annotated[float, Real("none", what="force × time / length²")] = 0.0
     basal_sliding: Annotated[float, Real("none", what="length")] = 0.0
     prescribed_force: Annotated[float, Real("none", what="force / length")] = 0.0
+    cubic_gain: Annotated[float, Real("non-negative", what="κ3 of the saturating motor "
+                                                           "term − κ3 Δ³, force / length⁴")] = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """As :meth:`Section.to_dict`, without ``cubic_gain`` when it is 0 (the linear law)."""
+        out = super().to_dict()
+        if out.get("cubic_gain") == 0.0:
+            del out["cubic_gain"]
+        return out
 
 
 SECTION_MODELS: dict[str, type[Section]] = {

@@ -22,7 +22,8 @@ def sliding_control(cfg: SimulationConfig) -> SlidingControl | None:
         return None
     return SlidingControl(alpha=a.alpha, beta=a.beta, gamma=a.gamma,
                           axoneme_diameter=float(cfg.filament.axoneme_diameter),
-                          basal_sliding=a.basal_sliding, prescribed_force=a.prescribed_force)
+                          basal_sliding=a.basal_sliding, prescribed_force=a.prescribed_force,
+                          cubic_gain=a.cubic_gain)
 
 
 def build_cosserat_stepper(cfg: SimulationConfig, rod: RodParameters, hydrodynamics,
