@@ -273,31 +273,42 @@ def test_sliding_control_writes_sliding_and_force_to_the_run_file(tmp_path):
     assert np.abs(d[-1]).max() > 1e-4
 
 
-def resumable_config(**time):
-    """A sliding-controlled rod whose every step uses the PID and BDF2 history."""
+def resumable_config(beat_cycles: float, adaptive: bool = False):
+    """A sliding-controlled rod whose every step uses the PID and BDF2 history; adaptive:
+    with the error-controlled steps, frames at exact times and the saturating law on."""
+    motors = {"driving": "sliding_control", "prescribed_force": 4.0, "alpha": 0.002,
+              "beta": -2.0, "gamma": 0.05}
+    if not adaptive:
+        return cosserat_config(filament={"axoneme_diameter": 0.05}, axoneme=motors,
+                               time={"beat_cycles": beat_cycles}, output={"every": 2})
     return cosserat_config(filament={"axoneme_diameter": 0.05},
-                           axoneme={"driving": "sliding_control", "prescribed_force": 4.0,
-                                    "alpha": 0.002, "beta": -2.0, "gamma": 0.05},
-                           time=time, output={"every": 2})
+                           axoneme={**motors, "cubic_gain": 1e9},
+                           time={"beat_cycles": beat_cycles, "adaptive": True,
+                                 "error_tolerance": 1e-4, "driving_time": "end",
+                                 "steps_per_beat": 50},
+                           driving={"S": [0, 0, 6.0], "A": [0, 0, 10.0]},
+                           output={"per_beat": 40})
 
 
 FRAME_AND_EXTRA = ("time", "step", "position", "quaternion", "iterations", "retries",
                    "unconverged", "sliding", "active_force", "shear")
 
 
-@pytest.mark.parametrize("cut", ["interrupted", "extended"])
+@pytest.mark.parametrize("cut", ["interrupted", "extended", "adaptive"])
 def test_a_resumed_cosserat_run_repeats_the_uninterrupted_one_bit_for_bit(tmp_path, cut):
     """Stopped part-way (SIGINT after step 7, between two saved frames; or a shorter run
-    then a longer beat_cycles) and resumed: every frame and every extra variable equals
-    the uninterrupted run's exactly (the checkpoint holds the whole CosseratState, the
-    inverse Jacobian with its Broyden corrections and the step control)."""
+    then a longer beat_cycles, also with adaptive steps, frames per beat and the cubic
+    law) and resumed: every frame and every extra variable equals the uninterrupted
+    run's exactly (the checkpoint holds the whole CosseratState, the inverse Jacobian
+    with its Broyden corrections and the step control)."""
     import os
     import signal
 
     from flagellum.simulation import run
     from flagellum.store import open_run, read_checkpoint
 
-    cfg = resumable_config(beat_cycles=0.25)
+    adaptive = cut == "adaptive"
+    cfg = resumable_config(0.25, adaptive)
     whole = run(cfg, tmp_path / "whole.nc")
     part = tmp_path / "part.nc"
     if cut == "interrupted":
@@ -311,13 +322,13 @@ def test_a_resumed_cosserat_run_repeats_the_uninterrupted_one_bit_for_bit(tmp_pa
         assert attrs["status"] == "interrupted by SIGINT"
         assert (checkpoint.state.step, checkpoint.frames) == (7, 4)  # between two frames
     else:
-        run(resumable_config(beat_cycles=0.1), part)
+        run(resumable_config(0.1, adaptive), part)
     checkpoint = read_checkpoint(part, CosseratState)[0]
     assert checkpoint.inverse is not None and checkpoint.state.previous_step > 0.0
     resumed = run(cfg, part, resume=True)
     assert whole.completed and resumed.completed and resumed.steps == whole.steps
     a, b = open_run(tmp_path / "whole.nc"), open_run(part)
-    assert a.sizes["time"] == b.sizes["time"] == 8
+    assert a.sizes["time"] == b.sizes["time"] == (11 if adaptive else 8)
     for name in FRAME_AND_EXTRA:
         np.testing.assert_array_equal(a[name].values, b[name].values, err_msg=name)
     assert np.abs(a.active_force.values[-1]).max() > 0.0
