@@ -11,8 +11,11 @@ from typer.testing import CliRunner
 
 from flagellum.cli import app
 from flagellum.hydro import mobility_matrix
+from flagellum.validation import multiblob as mb
 from flagellum.validation import run_validation
-from flagellum.validation.doublet import doublet_rotation_rate
+from flagellum.validation._doublet_reference import LEVELS as REFERENCE_LEVELS
+from flagellum.validation._doublet_reference import TABLE as REFERENCE_TABLE
+from flagellum.validation.doublet import doublet_reference, doublet_rotation_rate
 from flagellum.validation.rod_drag import rod_drag_coefficients
 from flagellum.validation.wall_limits import (
     PUBLISHED_SELF_COEFFICIENTS,
@@ -75,13 +78,155 @@ def test_doublet_rate_does_not_depend_on_the_radius_with_correct_couplings() -> 
 def test_doublet_rows_and_the_thesis_saturation() -> None:
     result = run_validation("doublet")
     rows = [row for row in result["rows"] if row["tensors"] == "swan-brady"]
-    assert {"h_over_a", "r_over_a", "rotation_rate"} <= rows[0].keys()
+    assert {"h_over_a", "r_over_a", "rotation_rate", "reference_rotation_rate",
+            "reference_method"} <= rows[0].keys()
+    with_ref = [row for row in rows if row["reference_rotation_rate"] is not None]
+    assert {(row["r_over_a"], row["h_over_a"]) for row in with_ref} == set(REFERENCE_TABLE)
+    assert all(row["reference_method"].startswith("rigid multiblob") for row in with_ref)
     assert min(row["h_over_a"] for row in rows) < 1.01
     assert max(row["h_over_a"] for row in rows) >= 10.0
     # thesis fig. 10.3 (F-T): saturates at about 0.11 near the wall, small above h = 2a
     peak = result["summary"]["swan-brady_a0.01"]["peak_rotation_rate"]
     assert 0.08 < peak < 0.12
     assert all(abs(row["rotation_rate"]) < 0.01 for row in rows if row["h_over_a"] >= 2.0)
+
+
+# -- multiblob reference -----------------------------------------------------------------
+
+
+def _radii(n: np.ndarray) -> tuple[float, float]:
+    """Translational and rotational hydrodynamic radii of a 6x6 mobility (mu = 1)."""
+    return 1.0 / (6.0 * math.pi * n[0, 0]), (1.0 / (8.0 * math.pi * n[3, 3])) ** (1.0 / 3.0)
+
+
+def test_icosphere_counts_and_symmetry() -> None:
+    for level, count in enumerate((12, 42, 162)):
+        u = mb.icosphere(level)
+        assert u.shape == (count, 3)
+        np.testing.assert_allclose(np.linalg.norm(u, axis=1), 1.0, rtol=1e-14)
+        for axis in range(3):  # mirror-symmetric in each coordinate plane
+            mirrored = u.copy()
+            mirrored[:, axis] *= -1.0
+            d = np.linalg.norm(mirrored[:, None] - u[None], axis=2).min(axis=1)
+            assert d.max() < 1e-12
+
+
+def test_multiblob_shell_tends_to_the_sphere_in_free_space() -> None:
+    # uncalibrated shells (R_g = a, a_b = half the spacing): both radii -> a with refinement
+    trans, rot = [], []
+    for level in (0, 1, 2):
+        s = mb.calibrated_shell(level)
+        probe = mb.Shell(level, 1.0, 1.0, s.blob_radius / s.geometric_radius, 1.0, 1.0)
+        t, r = _radii(mb.body_mobility(np.zeros((1, 3)), probe))
+        trans.append(t - 1.0)
+        rot.append(r - 1.0)
+    assert trans[0] > trans[1] > trans[2] > 0.0 and trans[2] < 0.06
+    assert rot[0] > rot[1] > rot[2] > 0.0 and rot[2] < 0.05
+    # calibrated: 1/(8 pi mu a^3) exactly, 1/(6 pi mu a) to a residual that falls
+    residual = []
+    for level in (0, 1, 2):
+        t, r = _radii(mb.single_sphere_mobility(None, level))
+        assert r == pytest.approx(1.0, rel=1e-12)
+        residual.append(t - 1.0)
+    assert 0.0 < residual[2] < residual[1] < residual[0] < 0.03 and residual[2] < 0.006
+    # isotropic, and no translation-rotation coupling in free space
+    n = mb.single_sphere_mobility(None, 2)
+    np.testing.assert_allclose(np.diag(n)[:3], n[0, 0], rtol=1e-12)
+    assert np.abs(n[:3, 3:]).max() < 1e-12 * n[0, 0]
+
+
+@pytest.mark.parametrize("level", [0, 1, 2])
+def test_multiblob_doublet_does_not_turn_in_free_space(level: int) -> None:
+    for h, r in [(1.5, 2.3), (3.0, 6.0)]:
+        assert abs(mb.multiblob_doublet_rate(h, r, level, wall=False)) < 1e-12
+
+
+def test_multiblob_sphere_far_from_the_wall() -> None:
+    # coupling -> (3/32)(a/h)^4/(6 pi mu a^2) (Goldman, Cox & Brenner 1967) with an O(a/h)
+    # correction; parallel translation -> Faxen's series
+    ratios = []
+    for h in (10.0, 20.0, 40.0):
+        n = mb.single_sphere_mobility(h, 2)
+        coupling = 6.0 * math.pi * n[0, 4] / (3.0 / 32.0 / h**4)
+        assert 6.0 * math.pi * n[4, 0] / (3.0 / 32.0 / h**4) == pytest.approx(coupling,
+                                                                             rel=1e-6)
+        ratios.append(coupling)
+        assert 6.0 * math.pi * n[0, 0] == pytest.approx(faxen_parallel_mobility(h), rel=0.01)
+        assert 6.0 * math.pi * n[2, 2] == pytest.approx(brenner_perpendicular_mobility(h),
+                                                        rel=0.01)
+    assert ratios[0] < ratios[1] < ratios[2]
+    assert abs(ratios[2] - 1.0) < 0.03
+    for h, ratio in zip((10.0, 20.0, 40.0), ratios, strict=True):
+        assert abs(ratio - 1.0) < 1.2 / h
+
+
+def test_multiblob_sphere_near_the_wall_is_brenners_sphere() -> None:
+    # Brenner's perpendicular mobility is exact at every height; the F-T level is not
+    for h in (1.5, 2.0, 3.0):
+        n = mb.single_sphere_mobility(h, 2)
+        exact = brenner_perpendicular_mobility(h)
+        assert 6.0 * math.pi * n[2, 2] == pytest.approx(exact, rel=0.025)
+        if h < 3.0:  # 22 % and 5 % off at the F-T level, 1.8 % and 1.2 % at 162 blobs
+            ft = mobility_matrix(np.array([[0.0, 0.0, h]]), 1.0, 1.0, wall=True)
+            ft_error = abs(ft[2, 2] * 6.0 * math.pi / exact - 1.0)
+            assert abs(6.0 * math.pi * n[2, 2] / exact - 1.0) < 0.5 * ft_error
+
+
+def test_multiblob_refuses_blobs_at_the_wall_and_interpenetrating_shells() -> None:
+    shell = mb.calibrated_shell(2)
+    low = mb.lowest_height(shell)
+    assert low == pytest.approx(shell.geometric_radius + shell.blob_radius, rel=1e-12)
+    mb.single_sphere_mobility(low + 1e-9, 2)
+    with pytest.raises(ValueError, match="blob radius"):
+        mb.single_sphere_mobility(low - 1e-3, 2)
+    with pytest.raises(ValueError, match="interpenetrate"):
+        mb.multiblob_doublet_rate(3.0, 1.9, 2)
+
+
+def test_multiblob_chunked_blob_mobility_is_the_whole_one() -> None:
+    shell = mb.calibrated_shell(1)
+    pos = np.concatenate([shell.blobs + [0.0, 0.0, 1.3], shell.blobs + [3.0, 0.0, 1.3]])
+    whole = mb._tt_blocks(pos, shell.blob_radius, 1.0, True)
+    np.testing.assert_array_equal(mb._tt_blocks(pos, shell.blob_radius, 1.0, True, chunk=30),
+                                  whole)
+
+
+def test_shipped_reference_is_what_the_code_computes() -> None:
+    assert REFERENCE_LEVELS == mb.REFERENCE_LEVELS
+    assert set(REFERENCE_TABLE) == {(r, h) for r in mb.REFERENCE_SEPARATIONS
+                                    for h in mb.REFERENCE_HEIGHTS}
+    for key in [(2.3, 1.2), (4.0, 2.0), (6.0, 10.0)]:
+        r, h = key
+        for level, stored in zip(REFERENCE_LEVELS[:3], REFERENCE_TABLE[key][:3], strict=True):
+            assert mb.multiblob_doublet_rate(h, r, level) == pytest.approx(stored, rel=1e-9)
+
+
+def test_multiblob_reference_converges_and_the_ft_level_departs_near_the_wall() -> None:
+    for (r, h), values in REFERENCE_TABLE.items():
+        rate, err = doublet_reference(h, r)
+        assert rate > 0.0 and err / rate < 0.07
+        if h >= 1.2:  # levels 1-3 all reach: the change shrinks with refinement or is < 1 %
+            last = abs(values[3] - values[2])
+            assert last < abs(values[2] - values[1]) or last < 0.01 * rate
+    for r in mb.REFERENCE_SEPARATIONS:
+        ref, _ = doublet_reference(1.2, r)
+        assert doublet_rotation_rate(1.2, r) > 1.8 * ref  # F-T about twice too fast
+    ref, err = doublet_reference(10.0, 6.0)
+    assert doublet_rotation_rate(10.0, 6.0) == pytest.approx(ref, rel=0.03)
+    ref, _ = doublet_reference(10.0, 2.3)
+    assert doublet_rotation_rate(10.0, 2.3) < 0.3 * ref  # F-T misses the stresslets
+
+
+@pytest.mark.slow
+def test_multiblob_reference_at_642_and_2562_blobs() -> None:
+    stored = REFERENCE_TABLE[(3.0, 1.2)]
+    fine = mb.multiblob_doublet_rate(1.2, 3.0, 3)
+    assert fine == pytest.approx(stored[3], rel=1e-9)
+    assert mb.multiblob_doublet_rate(1.2, 3.0, 4) == pytest.approx(fine, rel=0.003)
+    for h, tol in [(1.1, 0.06), (1.2, 0.005), (1.5, 0.005), (3.0, 0.005)]:
+        n = mb.single_sphere_mobility(h, 3)
+        assert 6.0 * math.pi * n[2, 2] == pytest.approx(brenner_perpendicular_mobility(h),
+                                                        rel=tol)
 
 
 # -- rod drag --------------------------------------------------------------------------

@@ -12,6 +12,12 @@ Known answers used by the tests: ``Ω = 0`` in free space (symmetry); ``Ω → 0
 ``h → ∞``; and for ``r → ∞`` the pair terms vanish and
 ``8πμa³Ω/T → a⁵/(4 h⁴ r)``, twice the single-sphere wall coupling
 ``a²/(64πμh⁴)`` (Goldman, Cox & Brenner 1967: ``(3/32)(a/h)⁴/(6πμa²)``) over ``r``.
+
+Reference: no published numbers of Swan & Brady's curve were available, so the rows at
+``r/a`` in :data:`flagellum.validation.multiblob.REFERENCE_SEPARATIONS` and ``h/a`` in
+:data:`~flagellum.validation.multiblob.REFERENCE_HEIGHTS` carry a converged rigid-multiblob
+value (:mod:`flagellum.validation.multiblob`, 642 blobs a sphere), shipped in
+:mod:`flagellum.validation._doublet_reference` (regenerating it takes about 75 CPU s).
 """
 
 from __future__ import annotations
@@ -21,9 +27,18 @@ from typing import Any
 import numpy as np
 
 from flagellum.hydro import mobility_matrix
+from flagellum.validation._doublet_reference import LEVELS as _REFERENCE_LEVELS
+from flagellum.validation._doublet_reference import TABLE as _REFERENCE_TABLE
+from flagellum.validation._doublet_reference import TRANSLATION_RESIDUAL as _RESIDUAL
 
-__all__ = ["CASES", "DOUBLET_HEIGHTS", "DOUBLET_SEPARATIONS", "doublet_rotation_rate",
-           "doublet_validation"]
+__all__ = ["CASES", "DOUBLET_HEIGHTS", "DOUBLET_SEPARATIONS", "REFERENCE_METHOD",
+           "doublet_reference", "doublet_rotation_rate", "doublet_validation"]
+
+#: How the reference values were computed (the ``reference_method`` of the rows).
+REFERENCE_METHOD = ("rigid multiblob (Usabiaga, Delmotte & Donev): icosphere shells of 642 "
+                    "RPY blobs with the Swan-Brady wall, blob radius half the blob spacing, "
+                    "rotational radius calibrated to a in free space; error = change from "
+                    "162 blobs, at least the 0.13 % translational calibration residual")
 
 #: Heights h/a of the table (from just above 1, the spheres touching the wall, to 10).
 DOUBLET_HEIGHTS: tuple[float, ...] = (1.001, 1.05, 1.1, 1.2, 1.3, 1.5, 1.75, 2.0, 2.5, 3.0,
@@ -73,6 +88,48 @@ def doublet_rotation_rate(h_over_a: float, r_over_a: float, *, tensors: str = "s
     return float(8.0 * np.pi * mu * a**3 * omega)
 
 
+def doublet_reference(h_over_a: float, r_over_a: float) -> tuple[float, float] | None:
+    """The shipped multiblob reference of ``8πμa³Ω/T`` and its error estimate.
+
+    Parameters
+    ----------
+    h_over_a, r_over_a : float
+        A point of the reference table (exact match).
+
+    Returns
+    -------
+    (rate, error) or None
+        The finest level's rate (642 blobs a sphere) and its error estimate
+        ``max(|rate − rate at 162 blobs|, ε |rate|)``, ``ε = 0.13 %`` the 642-blob shell's
+        translational calibration residual; ``None`` where no reference was computed
+        (``r = 2a``, ``r ≥ 8a``, ``h < 1.1a``).
+    """
+    values = _REFERENCE_TABLE.get((float(r_over_a), float(h_over_a)))
+    if values is None or values[-1] is None or values[-2] is None:
+        return None
+    rate = float(values[-1])
+    return rate, max(abs(rate - float(values[-2])), _RESIDUAL * abs(rate))
+
+
+def _reference_summary(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Relative difference of the correct F-T rate from the reference, per r/a and h/a."""
+    mine = [row for row in rows if row["tensors"] == "swan-brady" and row["radius"] == 0.01
+            and row["reference_rotation_rate"] is not None]
+    diff: dict[str, dict[str, float]] = {}
+    for row in mine:
+        ref = row["reference_rotation_rate"]
+        diff.setdefault(f"r{row['r_over_a']:g}", {})[f"h{row['h_over_a']:g}"] = (
+            (row["rotation_rate"] - ref) / ref)
+    return {
+        "blobs_per_sphere": [10 * 4**level + 2 for level in _REFERENCE_LEVELS],
+        "points": len(mine),
+        "largest_relative_error_estimate": max(row["reference_error"]
+                                               / abs(row["reference_rotation_rate"])
+                                               for row in mine),
+        "relative_difference_ft_minus_reference": diff,
+    }
+
+
 def doublet_validation() -> dict[str, Any]:
     """The doublet table for both tensor sets, with its summary.
 
@@ -80,14 +137,18 @@ def doublet_validation() -> dict[str, Any]:
     -------
     dict
         ``rows``: one per (tensors, radius, r/a, h/a) of :data:`CASES` with ``h_over_a``,
-        ``r_over_a``, ``rotation_rate`` (``8πμa³Ω/T``) and ``free_space_rotation_rate``
-        (0 expected); ``summary``: per case the largest ``|rate|`` and where, and the
-        height below which ``|rate| > 0.01`` at ``r = 2a``.
+        ``r_over_a``, ``rotation_rate`` (``8πμa³Ω/T``), ``free_space_rotation_rate``
+        (0 expected), and ``reference_rotation_rate``, ``reference_error``,
+        ``reference_method`` (the multiblob reference, :func:`doublet_reference`; ``None``
+        where not computed); ``summary``: per case the largest ``|rate|`` and where, and
+        the height below which ``|rate| > 0.01`` at ``r = 2a``; ``multiblob_reference``:
+        the correct F-T rate's relative difference from the reference at each point.
     """
     rows = []
     for tensors, radius in CASES:
         for r in DOUBLET_SEPARATIONS:
             for h in DOUBLET_HEIGHTS:
+                ref = doublet_reference(h, r)
                 rows.append({
                     "tensors": tensors,
                     "radius": radius,
@@ -97,6 +158,9 @@ def doublet_validation() -> dict[str, Any]:
                                                            radius=radius),
                     "free_space_rotation_rate": doublet_rotation_rate(
                         h, r, tensors=tensors, wall=False, radius=radius),
+                    "reference_rotation_rate": None if ref is None else ref[0],
+                    "reference_error": None if ref is None else ref[1],
+                    "reference_method": None if ref is None else REFERENCE_METHOD,
                 })
     summary: dict[str, Any] = {}
     for tensors, radius in CASES:
@@ -112,6 +176,7 @@ def doublet_validation() -> dict[str, Any]:
             if touching else None,
             "max_abs_free_space_rate": max(abs(row["free_space_rotation_rate"]) for row in mine),
         }
+    summary["multiblob_reference"] = _reference_summary(rows)
     return {
         "name": "doublet",
         "description": "rotation rate 8πμa³Ω/T of two spheres twisted by opposite torques "
@@ -130,5 +195,9 @@ def doublet_validation() -> dict[str, Any]:
             "0.11' in size), on the filament's a = 0.01 it is more than 1000 times too "
             "large.",
             "The stresslet level is not implemented.",
+            "reference_rotation_rate: rigid multiblob spheres (642 blobs each, "
+            "flagellum.validation.multiblob), shipped as a table; at r/a 2.3-6, h/a "
+            "1.1-10 (r = 2a excluded: the shells' facing blobs overlap). It includes the "
+            "stresslets and all higher multipoles, which the F-T level lacks (docs/wall.md).",
         ],
     }

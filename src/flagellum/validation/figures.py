@@ -26,13 +26,21 @@ def _doublet(result: dict[str, Any]) -> Figure:
         rows = [r for r in result["rows"] if r["tensors"] == tensors and r["radius"] == radius]
         for sep in sorted({r["r_over_a"] for r in rows}):
             mine = [r for r in rows if r["r_over_a"] == sep]
-            ax.plot([r["h_over_a"] for r in mine], [r["rotation_rate"] for r in mine],
-                    marker=".", label=f"r/a = {sep:g}")
+            (line,) = ax.plot([r["h_over_a"] for r in mine],
+                              [r["rotation_rate"] for r in mine], marker=".",
+                              label=f"r/a = {sep:g}")
+            ref = [r for r in mine if r.get("reference_rotation_rate") is not None]
+            if ref:
+                ax.errorbar([r["h_over_a"] for r in ref],
+                            [r["reference_rotation_rate"] for r in ref],
+                            yerr=[r["reference_error"] for r in ref], ls=":", marker="s",
+                            ms=3, mfc="none", color=line.get_color(), capsize=1.5)
         ax.set_xscale("log")
         ax.set_xlabel("h / a")
         ax.set_ylabel("8πμa³Ω / T")
         ax.set_title(f"twisted doublet, {tensors}, a = {radius:g}")
         ax.axhline(0.0, color="0.6", lw=0.5)
+    axes[0].plot([], [], "k:s", ms=3, mfc="none", label="multiblob reference (642 blobs)")
     axes[0].legend(fontsize=8)
     return fig
 
