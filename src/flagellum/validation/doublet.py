@@ -17,7 +17,7 @@ Reference: no published numbers of Swan & Brady's curve were available, so the r
 ``r/a`` in :data:`flagellum.validation.multiblob.REFERENCE_SEPARATIONS` and ``h/a`` in
 :data:`~flagellum.validation.multiblob.REFERENCE_HEIGHTS` carry a converged rigid-multiblob
 value (:mod:`flagellum.validation.multiblob`, 642 blobs a sphere), shipped in
-:mod:`flagellum.validation._doublet_reference` (regenerating it takes about 75 CPU s).
+:mod:`flagellum.validation._doublet_reference` (regenerating it takes about a minute of CPU).
 """
 
 from __future__ import annotations

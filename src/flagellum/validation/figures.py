@@ -21,16 +21,21 @@ def _figure(width: float, height: float, ncols: int) -> tuple[Figure, Any]:
 
 def _doublet(result: dict[str, Any]) -> Figure:
     cases = list(dict.fromkeys((r["tensors"], r["radius"]) for r in result["rows"]))
-    fig, axes = _figure(5.0 * len(cases), 4.0, len(cases))
-    for ax, (tensors, radius) in zip(axes, cases, strict=True):
+    correct = [r for r in result["rows"] if r["tensors"] == "swan-brady"
+               and r.get("reference_rotation_rate") is not None]
+    correct = [r for r in correct if r["radius"] == correct[0]["radius"]] if correct else []
+    fig, axes = _figure(5.0 * (len(cases) + bool(correct)), 4.0, len(cases) + bool(correct))
+    colours: dict[float, Any] = {}
+    for ax, (tensors, radius) in zip(axes, cases, strict=False):
         rows = [r for r in result["rows"] if r["tensors"] == tensors and r["radius"] == radius]
         for sep in sorted({r["r_over_a"] for r in rows}):
             mine = [r for r in rows if r["r_over_a"] == sep]
             (line,) = ax.plot([r["h_over_a"] for r in mine],
                               [r["rotation_rate"] for r in mine], marker=".",
                               label=f"r/a = {sep:g}")
+            colours.setdefault(sep, line.get_color())
             ref = [r for r in mine if r.get("reference_rotation_rate") is not None]
-            if ref:
+            if tensors == "swan-brady" and ref:
                 ax.errorbar([r["h_over_a"] for r in ref],
                             [r["reference_rotation_rate"] for r in ref],
                             yerr=[r["reference_error"] for r in ref], ls=":", marker="s",
@@ -40,7 +45,21 @@ def _doublet(result: dict[str, Any]) -> Figure:
         ax.set_ylabel("8πμa³Ω / T")
         ax.set_title(f"twisted doublet, {tensors}, a = {radius:g}")
         ax.axhline(0.0, color="0.6", lw=0.5)
-    axes[0].plot([], [], "k:s", ms=3, mfc="none", label="multiblob reference (642 blobs)")
+    if correct:
+        axes[0].plot([], [], "k:s", ms=3, mfc="none", label="multiblob reference (642 blobs)")
+        ax = axes[-1]
+        for sep in sorted({r["r_over_a"] for r in correct}):
+            mine = [r for r in correct if r["r_over_a"] == sep]
+            ax.plot([r["h_over_a"] for r in mine],
+                    [r["rotation_rate"] / r["reference_rotation_rate"] for r in mine],
+                    marker=".", color=colours.get(sep), label=f"r/a = {sep:g}")
+        ax.axhline(1.0, color="k", lw=0.5)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.set_xlabel("h / a")
+        ax.set_ylabel("F-T rate / multiblob reference")
+        ax.set_title("swan-brady F-T against the multiblob reference")
+        ax.legend(fontsize=8)
     axes[0].legend(fontsize=8)
     return fig
 

@@ -20,7 +20,7 @@ Calibration (:func:`calibrated_shell`): the blob radius is half the smallest blo
 ``a_b = s_min / 2`` (touching nearest blobs), and ``R_g`` is then fixed so that the
 free-space rotational mobility of one shell is exactly ``1/(8πμa³)``; the translational one
 then misses ``1/(6πμa)`` by a residual that falls with refinement (``docs/wall.md``:
-2.5, 1.8, 0.55, 0.12 % for levels 0–3). The rotational radius is matched because the
+2.5, 1.8, 0.55, 0.13 % for levels 0–3). The rotational radius is matched because the
 doublet is torque driven.
 
 Limit near the wall: every blob must stay at least one blob radius above it, so a
@@ -381,7 +381,7 @@ def doublet_reference_table(separations: tuple[float, ...] = REFERENCE_SEPARATIO
                             heights: tuple[float, ...] = REFERENCE_HEIGHTS,
                             levels: tuple[int, ...] = REFERENCE_LEVELS
                             ) -> dict[tuple[float, float], tuple[float | None, ...]]:
-    """Multiblob doublet rates at every (r/a, h/a) and level (about 75 CPU s at level 3).
+    """Multiblob doublet rates at every (r/a, h/a) and level (about a minute of CPU).
 
     Parameters
     ----------
