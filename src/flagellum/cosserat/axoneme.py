@@ -39,10 +39,12 @@ class SlidingControl:
     alpha : float
         ``α`` (time), ≥ 0: the force's relaxation time.
     beta : float
-        ``β`` (force / length²): proportional gain (force per length per unit sliding);
-        a negative ``β`` is a motor force that grows with sliding (the active, softening
-        response of Camalet & Jülicher 2000); passive inter-doublet elasticity is a
-        positive contribution.
+        ``β`` (force / length²): proportional gain (force per length per unit sliding).
+        In this sign convention a *positive* ``β`` is the active one (the straight rod
+        buckles at ``β̄ = a_t² L² β/K_B = π²/4``, :mod:`flagellum.cosserat.onset`): it is
+        minus Camalet & Jülicher (2000)'s softening motor response ``χ``, whose motor
+        force enters the moment balance with the opposite sign; passive inter-doublet
+        elasticity is a negative contribution here.
     gamma : float
         ``γ`` (force · time / length²): differential gain.
     axoneme_diameter : float
