@@ -414,9 +414,10 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         try:
             checkpoint, stored = read_checkpoint(target, CosseratState if cosserat else None)
         except RunFileError as exc:
-            old = " (Cosserat runs written before their checkpoint existed cannot be " \
-                "continued: run it again with --force)" if cosserat and \
-                "no checkpoint group" in str(exc) else ""
+            old = ""
+            if cosserat and "no checkpoint group" in str(exc):
+                old = (" (Cosserat runs written before their checkpoint existed cannot be "
+                       "continued: run it again with --force)")
             raise ResumeError(f"cannot resume: {exc}{old}") from exc
         from flagellum.config import config_from_toml
 
