@@ -48,7 +48,7 @@ THREE_D = ("rolling-planar", "helical", "complex", "quasi-planar")
 K_NAMES = {round(2 * math.pi, 6): "2π", round(4 * math.pi, 6): "4π"}
 
 
-def _grid(rows: list[dict[str, Any]]) -> dict[float, dict[tuple[float, float], str]]:
+def beat_grid(rows: list[dict[str, Any]]) -> dict[float, dict[tuple[float, float], str]]:
     """``{k: {(S, A): beat}}``; a point without a label gets its status in brackets."""
     out: dict[float, dict[tuple[float, float], str]] = {}
     for r in rows:
@@ -155,7 +155,7 @@ def main(argv: list[str] | None = None) -> None:
     everything: dict[str, Any] = {}
     for cat in args.catalogues:
         rows, _ = read_table(cat)
-        points_by_k = _grid(rows)
+        points_by_k = beat_grid(rows)
         print(f"== {cat}")
         for k, points in sorted(points_by_k.items()):
             print(f"k = {K_NAMES.get(k, k)}")

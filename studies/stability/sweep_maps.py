@@ -34,12 +34,12 @@ from pathlib import Path
 from typing import Any
 
 from flagellum.sweep.catalogue import read_table
+from studies.thesis_maps import THREE_D, beat_grid
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "sweep_maps.json"
 FIGURE = HERE / "sweep_maps.png"
 NONLINEAR = HERE.parents[1] / "docs" / "thesis_labels" / "stability_map.json"
-THREE_D = ("rolling-planar", "helical", "complex", "quasi-planar")
 
 
 def _key(s: float, a: float, k_over_pi: float) -> tuple[float, float, float]:
@@ -80,12 +80,8 @@ def read_points(catalogues: list[Path]) -> list[dict[str, Any]]:
 def nonlinear_labels(folder: Path) -> dict[tuple[float, float, float], str]:
     """``{(S, A, k/π): beat}`` of a simulated sweep catalogue (``[status]`` if not done)."""
     rows, _ = read_table(folder)
-    out = {}
-    for r in rows:
-        beat = r.get("beat_type") if r.get("status") == "done" else None
-        out[_key(float(r["driving.S"]), float(r["driving.A"]),
-                 float(r["driving.k"]) / math.pi)] = beat or f"[{r.get('status')}]"
-    return out
+    return {_key(s, a, k / math.pi): label for k, points in beat_grid(rows).items()
+            for (s, a), label in points.items()}
 
 
 def _kind(label: str | None) -> str:
