@@ -419,8 +419,9 @@ class CosseratStepper(HalvingSteps):
     def restore_jacobian(self, arrays: dict[str, np.ndarray] | None, step: float,
                          stale: bool) -> None:
         """Restore the state returned by :meth:`jacobian_state` (for resuming)."""
-        self.inverse = None if arrays is None or stale else \
-            InverseJacobian.from_arrays(arrays, step)
+        self.inverse = None
+        if arrays is not None and not stale:
+            self.inverse = InverseJacobian.from_arrays(arrays, step)
 
     def _moments(self, time: float) -> np.ndarray:
         if self.driving is None:
