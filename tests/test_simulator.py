@@ -275,3 +275,39 @@ def test_default_retries_get_a_violent_start_through():
     assert int(done.dataset.retries.sum()) > 0
     period = 2 * np.pi / 2.0**4
     np.testing.assert_allclose(done.dataset.time.values, np.arange(5) * period / 60, rtol=1e-12)
+
+
+def test_a_second_signal_while_the_interrupt_commits_still_ends_as_an_interrupt(tmp_path,
+                                                                                 monkeypatch):
+    """A cluster's SIGTERM can come twice, or while the run is saving what it has: the run
+    must still end as an interrupt (KeyboardInterrupt, the file saved and resumable), never
+    with the internal signal exception, which a sweep would record as a failed point."""
+    import os
+    import signal
+
+    from flagellum.simulation import run
+    from flagellum.store import RunWriter, run_status
+
+    real_commit = RunWriter.commit
+
+    def commit_then_signal(self, checkpoint, status):
+        if status.startswith("interrupted"):  # the interrupt's own save: a second SIGTERM
+            os.kill(os.getpid(), signal.SIGTERM)
+        return real_commit(self, checkpoint, status)
+
+    monkeypatch.setattr(RunWriter, "commit", commit_then_signal)
+    steps = []
+
+    def progress(fraction, time, step):  # noqa: ARG001
+        steps.append(step)
+        if len(steps) == 3:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    cfg = small(driving={"S": [0, 0, 9], "A": [0, 0, 10], "k": [0, 0, 12.566370614359172]},
+                time={"beat_cycles": 1})
+    path = tmp_path / "run.nc"
+    with pytest.raises(KeyboardInterrupt, match="interrupted by SIGTERM"):
+        run(cfg, path, progress=progress)
+    assert run_status(path).startswith("interrupted by SIGTERM")
+    monkeypatch.setattr(RunWriter, "commit", real_commit)
+    assert run(cfg, path, resume=True).status == "completed"
