@@ -50,19 +50,23 @@ def exp_map(u: np.ndarray, out: np.ndarray) -> None:
 
 
 @numba.njit(cache=True, inline="always")
-def dexp_inv(u: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
-    """Inverse differential of the exponential map, ``out = dexp⁻¹_u(w)`` (all shape (3,)).
+def dexp_inv_coefficient(u: np.ndarray) -> float:
+    """The bracket ``(|u| cot(|u|/2) - 2) / (2|u|²)`` of :func:`dexp_inv` for ``u`` (3,).
 
-    ``dexp⁻¹_u(w) = w - ½ u × w - [(|u| cot(|u|/2) - 2) / (2|u|²)] u × (u × w)``
-    (thesis eq. after 3.33), with the series ``-1/12 - |u|²/720`` of the bracket
-    for small ``|u|``.
+    With the series ``-1/12 - |u|²/720`` for small ``|u|``. A caller that applies
+    ``dexp⁻¹_u`` to many vectors for the same ``u`` computes it once
+    (:func:`dexp_inv_with`).
     """
     t2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2]
     theta = math.sqrt(t2)
     if theta < 1e-4:
-        coef = -1.0 / 12.0 - t2 / 720.0
-    else:
-        coef = (theta / math.tan(0.5 * theta) - 2.0) / (2.0 * t2)
+        return -1.0 / 12.0 - t2 / 720.0
+    return (theta / math.tan(0.5 * theta) - 2.0) / (2.0 * t2)
+
+
+@numba.njit(cache=True, inline="always")
+def dexp_inv_with(u: np.ndarray, coef: float, w: np.ndarray, out: np.ndarray) -> None:
+    """``out = dexp⁻¹_u(w)`` given ``coef = dexp_inv_coefficient(u)`` (bitwise :func:`dexp_inv`)."""
     c0 = u[1] * w[2] - u[2] * w[1]
     c1 = u[2] * w[0] - u[0] * w[2]
     c2 = u[0] * w[1] - u[1] * w[0]
@@ -72,6 +76,17 @@ def dexp_inv(u: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
     out[0] = w[0] - 0.5 * c0 - coef * cc0
     out[1] = w[1] - 0.5 * c1 - coef * cc1
     out[2] = w[2] - 0.5 * c2 - coef * cc2
+
+
+@numba.njit(cache=True, inline="always")
+def dexp_inv(u: np.ndarray, w: np.ndarray, out: np.ndarray) -> None:
+    """Inverse differential of the exponential map, ``out = dexp⁻¹_u(w)`` (all shape (3,)).
+
+    ``dexp⁻¹_u(w) = w - ½ u × w - [(|u| cot(|u|/2) - 2) / (2|u|²)] u × (u × w)``
+    (thesis eq. after 3.33), with the series ``-1/12 - |u|²/720`` of the bracket
+    for small ``|u|``.
+    """
+    dexp_inv_with(u, dexp_inv_coefficient(u), w, out)
 
 
 @numba.njit(cache=True, inline="always")

@@ -33,7 +33,14 @@ from scipy.linalg import lapack
 
 from flagellum.forces import StericRepulsion
 from flagellum.rod.kirchhoff import joint_moment
-from flagellum.rotations import dexp_inv, exp_map, quat_mul, rotation_matrix
+from flagellum.rotations import (
+    dexp_inv,
+    dexp_inv_coefficient,
+    dexp_inv_with,
+    exp_map,
+    quat_mul,
+    rotation_matrix,
+)
 from flagellum.solver._lapack import getrs
 from flagellum.solver.residual import StepResidual
 
@@ -81,37 +88,48 @@ def _constraint_columns(mobility: np.ndarray, frames: np.ndarray, unknowns: np.n
     size = 6 * n
     half = 0.5 * spacing
     w = np.empty(size)
-    u = np.empty(3)
+    u = np.empty((n, 3))
+    coef = np.empty(n)
     om = np.empty(3)
     g = np.empty(3)
+    cross = np.empty((2, 3))
+    for i in range(n):
+        for q in range(3):
+            u[i, q] = unknowns[3 + 3 * i + q]
+        coef[i] = dexp_inv_coefficient(u[i])
     for j in range(n - 1):
         for k in range(3):
             # ΔFT of a unit λ_j along e_k: F_j -= e_k, F_{j+1} += e_k,
             # T_j -= (ΔL/2) t_j × e_k, T_{j+1} -= (ΔL/2) t_{j+1} × e_k
+            for a in range(2):
+                t0 = frames[j + a, 0, 0]
+                t1 = frames[j + a, 1, 0]
+                t2 = frames[j + a, 2, 0]
+                # t × e_k
+                if k == 0:
+                    cross[a, 0], cross[a, 1], cross[a, 2] = 0.0, t2, -t1
+                elif k == 1:
+                    cross[a, 0], cross[a, 1], cross[a, 2] = -t2, 0.0, t0
+                else:
+                    cross[a, 0], cross[a, 1], cross[a, 2] = t1, -t0, 0.0
+            b0 = 6 * j + 3
+            b1 = 6 * (j + 1) + 3
+            x0, x1, x2 = cross[0, 0], cross[0, 1], cross[0, 2]
+            y0, y1, y2 = cross[1, 0], cross[1, 1], cross[1, 2]
+            # down the columns of the mobility (contiguous when it is in Fortran order)
             for r in range(size):
                 acc = -mobility[r, 6 * j + k] + mobility[r, 6 * (j + 1) + k]
-                for seg in (j, j + 1):
-                    t0 = frames[seg, 0, 0]
-                    t1 = frames[seg, 1, 0]
-                    t2 = frames[seg, 2, 0]
-                    # t × e_k
-                    if k == 0:
-                        c0, c1, c2 = 0.0, t2, -t1
-                    elif k == 1:
-                        c0, c1, c2 = -t2, 0.0, t0
-                    else:
-                        c0, c1, c2 = t1, -t0, 0.0
-                    base = 6 * seg + 3
-                    acc -= half * (mobility[r, base] * c0 + mobility[r, base + 1] * c1
-                                   + mobility[r, base + 2] * c2)
+                acc -= half * (mobility[r, b0] * x0 + mobility[r, b0 + 1] * x1
+                               + mobility[r, b0 + 2] * x2)
+                acc -= half * (mobility[r, b1] * y0 + mobility[r, b1 + 1] * y1
+                               + mobility[r, b1 + 2] * y2)
                 w[r] = acc
             col = 3 + 3 * n + 3 * j + k
             for i in range(n):
                 for q in range(3):
                     jac[3 * i + q, col] = -bh * w[6 * i + q]
-                    u[q] = unknowns[3 + 3 * i + q]
                     om[q] = w[6 * i + 3 + q]
-                dexp_inv(u, om, g)
+                dexp_inv_with(u[i], coef[i], om, g)
                 for q in range(3):
                     jac[3 * n + 3 * i + q, col] = -bh * g[q]
 
@@ -224,8 +242,18 @@ def _configuration_columns(
     g1 = np.empty(3)
     w = np.empty(size)
     dtorque = np.zeros((3, 3))  # torque changes on segments i-1, i, i+1
-    m_old = np.empty(3)
     m_new = np.empty(3)
+    # the joints' moments at the linearisation point, once (every column differences them)
+    m_joint = np.empty((max(n - 1, 0), 3))
+    for jt in range(n - 1):
+        joint_moment(quaternions[jt], quaternions[jt + 1], active_moments[jt], spacing,
+                     bending_stiffness, twist_stiffness, m_joint[jt])
+    us = np.empty((n, 3))
+    coef = np.empty(n)
+    for s in range(n):
+        for q in range(3):
+            us[s, q] = unknowns[3 + 3 * s + q]
+        coef[s] = dexp_inv_coefficient(us[s])
     for c in range(3 + 3 * n):
         for r in range(size):
             jac[r, c] = 0.0
@@ -245,21 +273,17 @@ def _configuration_columns(
             dtorque[:, :] = 0.0
             # joints i-1 (segments i-1, i) and i (segments i, i+1)
             if i > 0:
-                joint_moment(quaternions[i - 1], quaternions[i], active_moments[i - 1], spacing,
-                             bending_stiffness, twist_stiffness, m_old)
                 joint_moment(quaternions[i - 1], qn, active_moments[i - 1], spacing,
                              bending_stiffness, twist_stiffness, m_new)
                 for q in range(3):
-                    dm = (m_new[q] - m_old[q]) / eps
+                    dm = (m_new[q] - m_joint[i - 1, q]) / eps
                     dtorque[0, q] += dm
                     dtorque[1, q] -= dm
             if i < n - 1:
-                joint_moment(quaternions[i], quaternions[i + 1], active_moments[i], spacing,
-                             bending_stiffness, twist_stiffness, m_old)
                 joint_moment(qn, quaternions[i + 1], active_moments[i], spacing,
                              bending_stiffness, twist_stiffness, m_new)
                 for q in range(3):
-                    dm = (m_new[q] - m_old[q]) / eps
+                    dm = (m_new[q] - m_joint[i, q]) / eps
                     dtorque[1, q] += dm
                     dtorque[2, q] -= dm
             # constraint torques on segment i: -(ΔL/2) t_i × (λ_{i-1} + λ_i)
@@ -280,17 +304,21 @@ def _configuration_columns(
             dtorque[1, 0] -= half * (dt1 * lz - dt2 * ly)
             dtorque[1, 1] -= half * (dt2 * lx - dt0 * lz)
             dtorque[1, 2] -= half * (dt0 * ly - dt1 * lx)
-            # w = M ΔFT
+            # w = M ΔFT, down the torque columns of segments i-1, i, i+1 (contiguous in
+            # Fortran order)
             for r in range(size):
-                acc = 0.0
-                for a in range(3):
-                    seg = i - 1 + a
-                    if seg < 0 or seg >= n:
-                        continue
-                    base = 6 * seg + 3
-                    acc += (mobility[r, base] * dtorque[a, 0] + mobility[r, base + 1]
-                            * dtorque[a, 1] + mobility[r, base + 2] * dtorque[a, 2])
-                w[r] = acc
+                w[r] = 0.0
+            for a in range(3):
+                seg = i - 1 + a
+                if seg < 0 or seg >= n:
+                    continue
+                base = 6 * seg + 3
+                d0 = dtorque[a, 0]
+                d1 = dtorque[a, 1]
+                d2 = dtorque[a, 2]
+                for r in range(size):
+                    w[r] += (mobility[r, base] * d0 + mobility[r, base + 1] * d1
+                             + mobility[r, base + 2] * d2)
             # steric pairs whose separation this frame moves: w += M (ΔF_m e_m − ΔF_m e_p)
             for pr in range(n_pairs):
                 m = pairs_m[pr]
@@ -319,9 +347,8 @@ def _configuration_columns(
             # orientation rows: - βh dexp⁻¹_{u_s}(Δω_s), plus the own-u terms of segment i
             for s in range(n):
                 for q in range(3):
-                    u[q] = unknowns[3 + 3 * s + q]
                     om[q] = w[6 * s + 3 + q]
-                dexp_inv(u, om, g0)
+                dexp_inv_with(us[s], coef[s], om, g0)
                 for q in range(3):
                     jac[3 * n + 3 * s + q, col] = -bh * g0[q]
             for q in range(3):
@@ -371,6 +398,10 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
     c = residual.coefficients
     bh = c.beta * c.step
     n = rod.segments
+    # The columns below read the mobility down its columns (``M[:, k]`` for the segments a
+    # column's forces act on): in Fortran order those reads are contiguous, and the
+    # assembly takes half the time or less (the sums are the same, in the same order).
+    mobility = np.asfortranarray(mobility)
     _configuration_columns(
         mobility, x, residual.old_quaternions, residual.quaternions, residual.frames,
         x[3 + 3 * n:].reshape(n - 1, 3), residual.active_moments, velocities, rod.spacing,
