@@ -94,6 +94,57 @@ def test_authors_tensors_match_reference(hydro_reference: Path, name: str) -> No
     assert rel_err(m, d["M_authors"]) < 1e-10
 
 
+@pytest.mark.parametrize("tensors", ["swan-brady", "authors"])
+@pytest.mark.parametrize("name", MOBILITY_CASES)
+def test_matrix_free_velocities_match_the_reference_matrices(hydro_reference: Path, name: str,
+                                                              tensors: str) -> None:
+    """``RPY.apply`` (no matrix formed) is the independent reference matrix times (F, T)."""
+    d = load_case(hydro_reference, name)
+    pos, a, mu, wall = case_args(d)
+    ref = d["M" if tensors == "swan-brady" else "M_authors"]
+    h = RPY(a, mu, wall=wall, tensors=tensors)
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        ft = rng.standard_normal(ref.shape[0])
+        expected = ref @ ft
+        out = np.full(ref.shape[0], np.nan)
+        assert h.apply(pos, None, ft, out) is out
+        assert rel_err(out, expected) < 1e-10
+        assert rel_err(h.velocities(pos, pos, ft), expected) < 1e-10
+
+
+@pytest.mark.parametrize("wall", [False, True])
+@pytest.mark.parametrize("tensors", ["swan-brady", "authors"])
+def test_matrix_free_velocities_equal_the_product_with_overlaps(wall: bool, tensors: str) -> None:
+    """Overlapping spheres (the r < 2a forms) and a folded chain: apply == mobility @ ft."""
+    rng = np.random.default_rng(3)
+    a = 0.01
+    for n in (2, 9, 40):
+        pos = np.cumsum(rng.normal(scale=1.3 * a, size=(n, 3)), axis=0)
+        pos[:, 2] += 0.2 - pos[:, 2].min() + a
+        h = RPY(a, 1.3, wall=wall, tensors=tensors)
+        ft = rng.standard_normal(6 * n)
+        out = np.empty(6 * n)
+        h.apply(pos, None, ft, out)
+        assert rel_err(out, h.mobility(pos) @ ft) < 1e-13
+
+
+def test_matrix_free_velocities_bad_inputs() -> None:
+    h = RPY(0.5, 1.0, tensors="authors")
+    pos = two_spheres(1.5, a=0.5)
+    with pytest.raises(ValueError, match=r"force_torque must be a C-contiguous float64 array "
+                                         r"of shape \(12,\)"):
+        h.apply(pos, None, np.zeros(6), np.empty(12))
+    with pytest.raises(ValueError, match=r"out must be"):
+        h.apply(pos, None, np.zeros(12), np.empty(12, dtype=np.float32))
+    with pytest.raises(ValueError, match="spheres 0 and 1 coincide"):
+        h.apply(np.zeros((2, 3)), None, np.ones(12), np.empty(12))
+    with pytest.raises(ValueError, match="force_torque must have shape"):
+        h.velocities(pos, pos, np.zeros(5))
+    with pytest.raises(ValueError, match="must lie above the wall"):
+        RPY(0.5, 1.0, wall=True).apply(pos, None, np.zeros(12), np.empty(12))
+
+
 @pytest.mark.parametrize("name", MOBILITY_CASES)
 def test_authors_matrix_is_asymmetric(hydro_reference: Path, name: str) -> None:
     d = load_case(hydro_reference, name)

@@ -1,8 +1,12 @@
 """The hydrodynamics interface used by the time stepper, its two models and a factory.
 
-The solver calls :meth:`Hydrodynamics.mobility` every Broyden iteration. As numpy's
-functions do, ``mobility`` returns a new (6N, 6N) array, or fills the caller's own ``out``
-(in place, no allocation: what the solver passes) and returns it.
+The solver needs the velocities ``M (F, T)`` every Broyden iteration and the matrix ``M``
+itself only for its approximate Jacobian. As numpy's functions do, ``mobility`` returns a
+new (6N, 6N) array, or fills the caller's own ``out`` (in place, no allocation) and returns
+it. A model may also provide ``apply(positions, tangents, force_torque, out)``, the
+velocities without forming the matrix; the step residual uses it where it exists
+(:class:`RPY` does: :func:`flagellum.hydro.rpy_apply.apply_mobility`), else the matrix and
+one product.
 """
 
 from __future__ import annotations
@@ -13,7 +17,8 @@ import numpy as np
 
 from flagellum.hydro import _validation as _v
 from flagellum.hydro.rft import check_rft_status, fill_rft
-from flagellum.hydro.rpy import fill_mobility
+from flagellum.hydro.rpy import check_singular, fill_mobility
+from flagellum.hydro.rpy_apply import apply_mobility
 
 __all__ = ["RFT", "RPY", "Hydrodynamics", "make_hydrodynamics"]
 
@@ -145,6 +150,67 @@ class RPY(_MobilityModel):
         out = _output(out, pos.shape[0])
         fill_mobility(pos, self.radius, self.viscosity, self.wall, self._authors, out)
         return out
+
+    def apply(self, positions: np.ndarray, tangents: np.ndarray | None,
+              force_torque: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Velocities ``M (F, T)`` written into ``out``, without forming the matrix.
+
+        Equal to ``mobility(positions) @ force_torque`` to rounding.
+
+        Parameters
+        ----------
+        positions : array_like, shape (N, 3)
+            Sphere centres (length); ``z >= radius`` with a wall.
+        tangents : array_like, shape (N, 3), optional
+            Unused (as in :meth:`mobility`).
+        force_torque : numpy.ndarray, shape (6N,), float64
+            Particle-major ``(F_1, T_1, ...)`` (force, force · length).
+        out : numpy.ndarray, shape (6N,), float64, C-contiguous
+            Overwritten with ``(v_1, ω_1, ...)`` (length/time, 1/time).
+
+        Returns
+        -------
+        numpy.ndarray, shape (6N,)
+            ``out``.
+
+        Raises
+        ------
+        ValueError
+            For positions :meth:`mobility` refuses, or arrays of the wrong shape or type.
+        """
+        pos, lowest = _v.point_array(positions, "positions")
+        if self.wall:
+            _v.check_above_wall(pos, lowest, self.radius)
+        size = 6 * pos.shape[0]
+        for name, arr in (("force_torque", force_torque), ("out", out)):
+            if not (isinstance(arr, np.ndarray) and arr.shape == (size,)
+                    and arr.dtype == np.float64 and arr.flags.c_contiguous):
+                raise ValueError(
+                    f"{name} must be a C-contiguous float64 array of shape ({size},) (6 per "
+                    f"segment); got {getattr(arr, 'dtype', type(arr).__name__)} of shape "
+                    f"{getattr(arr, 'shape', None)}"
+                )
+        check_singular(apply_mobility(pos, self.radius, self.viscosity, self.wall,
+                                      self._authors, force_torque, out), pos.shape[0])
+        return out
+
+    def velocities(
+        self, positions: np.ndarray, tangents: np.ndarray, force_torque: np.ndarray
+    ) -> np.ndarray:
+        """Segment velocities for given forces and torques, without forming the matrix.
+
+        As :meth:`_MobilityModel.velocities` (same arguments, a new array), by :meth:`apply`.
+        """
+        pos, _ = _v.point_array(positions, "positions")
+        ft = np.asarray(force_torque, dtype=np.float64)
+        if ft.shape != (6 * pos.shape[0],):
+            raise ValueError(
+                f"force_torque must have shape ({6 * pos.shape[0]},) (6 per segment, "
+                f"particle-major); got {ft.shape}"
+            )
+        if not np.isfinite(ft).all():
+            raise ValueError("force_torque must be finite")
+        return self.apply(pos, tangents, np.ascontiguousarray(ft), np.empty(ft.shape))
 
     def __repr__(self) -> str:
         return (

@@ -315,9 +315,15 @@ def fill_mobility(
         Overwritten with the mobility.
     """
     fill = fill_wall_space if wall else fill_free_space
-    singular = fill(positions, a, mu, authors, out)
+    check_singular(fill(positions, a, mu, authors, out), positions.shape[0])
+
+
+def check_singular(singular: int, n: int) -> None:
+    """Raise the ``ValueError`` of a coincident pair ``singular = i * n + j`` (-1: none).
+
+    The code is what the fills and :func:`flagellum.hydro.rpy_apply.apply_mobility` return.
+    """
     if singular >= 0:
-        n = positions.shape[0]
         i, j = divmod(singular, n)
         raise ValueError(
             f"positions: spheres {i} and {j} coincide; the authors' far-field tensors are "

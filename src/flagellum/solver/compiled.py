@@ -31,7 +31,7 @@ import numpy as np
 from flagellum.forces import StericRepulsion
 from flagellum.hydro.base import RFT, RPY
 from flagellum.hydro.rft import _inverse_drag
-from flagellum.hydro.rpy import fill_free_space, fill_wall_space
+from flagellum.hydro.rpy_apply import apply_mobility
 from flagellum.rod.kirchhoff import place_segments, segment_forces
 from flagellum.solver.broyden import BroydenResult, _max_abs
 from flagellum.solver.jacobian import InverseJacobian, apply_inverse
@@ -91,7 +91,7 @@ def _rft_velocities(positions, frames, force_torque, a, mu, spacing, length, wal
 @numba.njit(cache=True)
 def _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_length,
               steric_radius, steric_strength, old_q, old_pos, older_pos, old_inc, active,
-              coeffs, quaternions, frames, positions, force_torque, matrix, velocities,
+              coeffs, quaternions, frames, positions, force_torque, velocities,
               out) -> bool:
     """The step residual of :class:`~flagellum.solver.residual.StepResidual`, compiled.
 
@@ -115,14 +115,10 @@ def _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_leng
             ok = False
     if ok:
         if hydro_model == RPY_MODEL:
-            if wall:
-                singular = fill_wall_space(positions, a_h, mu, authors, matrix)
-            else:
-                singular = fill_free_space(positions, a_h, mu, authors, matrix)
-            if singular >= 0:
+            # matrix-free, as RPY.apply (the Python residual) computes them
+            if apply_mobility(positions, a_h, mu, wall, authors, force_torque.reshape(-1),
+                              velocities) >= 0:
                 ok = False
-            else:
-                velocities[:] = np.dot(matrix, force_torque.reshape(-1))
         else:
             ok = _rft_velocities(positions, frames, force_torque, a_h, mu, rft_spacing,
                                  rft_length, wall, velocities)
@@ -138,7 +134,7 @@ def _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_leng
 def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h, mu,
              rft_spacing, rft_length, steric_radius, steric_strength, old_q, old_pos,
              older_pos, old_inc, active, coeffs, quaternions, frames, positions, force_torque,
-             matrix, velocities, lu, pivots, corr_a, corr_b, count, f_out):
+             velocities, lu, pivots, corr_a, corr_b, count, f_out):
     """Bad Broyden on the step residual, every iteration compiled.
 
     The iteration of :func:`flagellum.solver.broyden.bad_broyden`, operation for operation.
@@ -155,7 +151,7 @@ def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h,
     capacity = corr_a.shape[0]
     _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_length,
               steric_radius, steric_strength, old_q, old_pos, older_pos, old_inc, active,
-              coeffs, quaternions, frames, positions, force_torque, matrix, velocities, f)
+              coeffs, quaternions, frames, positions, force_torque, velocities, f)
     fmax = _max_abs(f)
     if not np.isfinite(fmax):
         f_out[:] = f
@@ -172,7 +168,7 @@ def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h,
             x[i] += dx[i]
         _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_length,
                   steric_radius, steric_strength, old_q, old_pos, older_pos, old_inc, active,
-                  coeffs, quaternions, frames, positions, force_torque, matrix, velocities,
+                  coeffs, quaternions, frames, positions, force_torque, velocities,
                   f_new)
         fmax = _max_abs(f_new)
         if not np.isfinite(fmax):
@@ -212,7 +208,7 @@ def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h,
 def _repeat_iteration(repeats, x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing,
                       rft_length, steric_radius, steric_strength, old_q, old_pos, older_pos,
                       old_inc, active, coeffs, quaternions, frames, positions, force_torque,
-                      matrix, velocities, lu, pivots, corr_a, corr_b, count) -> None:
+                      velocities, lu, pivots, corr_a, corr_b, count) -> None:
     """``repeats`` times one residual and one inverse application (for the benchmark)."""
     size = x.shape[0]
     f = np.empty(size)
@@ -220,7 +216,7 @@ def _repeat_iteration(repeats, x, rod, hydro_model, wall, authors, a_h, mu, rft_
     for _ in range(repeats):
         _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_length,
                   steric_radius, steric_strength, old_q, old_pos, older_pos, old_inc, active,
-                  coeffs, quaternions, frames, positions, force_torque, matrix, velocities, f)
+                  coeffs, quaternions, frames, positions, force_torque, velocities, f)
         apply_inverse(lu, pivots, corr_a, corr_b, count, f, g)
 
 
@@ -245,8 +241,6 @@ class CompiledBroyden:
         rod = residual.rod
         self._rod = np.array([rod.spacing, rod.radius, rod.bending_stiffness,
                               rod.twist_stiffness])
-        n = rod.segments
-        self._matrix = np.empty((6 * n, 6 * n)) if hydro[0] == RPY_MODEL else np.empty((0, 0))
 
     @classmethod
     def build(cls, residual: StepResidual, hydrodynamics, forces) -> CompiledBroyden | None:
@@ -284,7 +278,7 @@ class CompiledBroyden:
         return (self._rod, model, wall, authors, a, mu, spacing, length, self._steric[0],
                 self._steric[1], r.old_quaternions, r.old_positions, r.older_positions,
                 r.old_increments, r.active_moments, coeffs, r.quaternions, r.frames,
-                r.positions, r.force_torque, self._matrix, r._velocities)
+                r.positions, r.force_torque, r._velocities)
 
     def solve(self, guess: np.ndarray, inverse: InverseJacobian, tolerance: float,
               max_iterations: int) -> BroydenResult:

@@ -99,7 +99,9 @@ class StepResidual:
     hydrodynamics : object
         Anything with ``mobility(positions (N,3), tangents (N,3)[, out]) -> (6N, 6N)``
         (see :class:`flagellum.hydro.Hydrodynamics`); given an ``out`` parameter, it
-        fills this residual's own buffer.
+        fills this residual's own buffer. A model with
+        ``apply(positions, tangents, force_torque, out)`` gives the velocities without
+        the matrix, and that is used instead.
     forces : sequence of ExternalForce, optional
         External forces added to the rod's elastic and constraint forces, in order
         (see :mod:`flagellum.forces`). Default: the rod's steric repulsion
@@ -120,7 +122,10 @@ class StepResidual:
             takes_out = "out" in inspect.signature(hydrodynamics.mobility).parameters
         except (TypeError, ValueError):
             takes_out = False
-        self._matrix = np.empty((6 * n, 6 * n)) if takes_out else None
+        # the velocities without the matrix where the model can (RPY), else the matrix
+        # (in this residual's own buffer where the model takes one) and one product
+        self._apply = getattr(hydrodynamics, "apply", None)
+        self._matrix = np.empty((6 * n, 6 * n)) if takes_out and self._apply is None else None
         self.size = 6 * n
         self.quaternions = np.empty((n, 4))
         self.frames = np.empty((n, 3, 3))
@@ -206,6 +211,9 @@ class StepResidual:
 
     def velocities(self) -> np.ndarray:
         """Segment velocities and angular velocities (6N,) of the configured state."""
+        if self._apply is not None:
+            return self._apply(self.positions, self.tangents, self.force_torque.reshape(-1),
+                               self._velocities)
         if self._matrix is None:
             mobility = self.hydrodynamics.mobility(self.positions, self.tangents)
         else:
