@@ -47,6 +47,9 @@ def test_file_contents(tmp_path):
     out = tmp_path / "run.nc"
     result = run(cfg, out)
     assert result.completed
+    # a run to a file names it and keeps no copy of the trajectory in memory
+    assert result.path == out and result.dataset is None
+    assert (result.frames, result.steps) == (6, 10)
     ds = open_run(out)
     assert ds.position.dims == ("time", "segment", "xyz")
     assert ds.quaternion.dims == ("time", "segment", "wxyz")

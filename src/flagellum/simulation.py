@@ -537,6 +537,7 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         writer.commit(_checkpoint(), status)
     if pending:  # stopped by a signal as it ended: saved as it is, then the interrupt
         raise KeyboardInterrupt(f"interrupted by {pending[0]} as the run ended ({status})")
+    if to_file:
         return RunResult(status, writer.frames, state.step, target)
     return RunResult(status, writer.frames, state.step, None,
                      frames_dataset(writer.arrays(), {**writer.attributes, "status": status},
