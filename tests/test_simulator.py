@@ -190,6 +190,12 @@ def test_approximate_jacobian_is_exact_for_frozen_mobility():
     assert np.abs(analytic - finite_difference_jacobian(fr, x)).max() < 1e-5 * scale
     full = finite_difference_jacobian(r, x)
     assert np.abs(analytic - full).max() < 1e-2 * scale
+    # into a caller's Fortran-ordered buffer (what the stepper reuses): the same matrix
+    buffer = np.full(analytic.shape, np.nan, order="F")
+    assert approximate_jacobian(fr, x, frozen.matrix, out=buffer) is buffer
+    np.testing.assert_array_equal(buffer, analytic)
+    with pytest.raises(ValueError, match="out must be a Fortran-ordered float64 array"):
+        approximate_jacobian(fr, x, frozen.matrix, out=np.empty(analytic.shape))
 
 
 def test_approximate_jacobian_carries_the_steric_contact():

@@ -363,7 +363,8 @@ def _configuration_columns(
 
 def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
                          mobility: np.ndarray, *, steric: bool = True,
-                         exact_steric: bool = False) -> np.ndarray:
+                         exact_steric: bool = False,
+                         out: np.ndarray | None = None) -> np.ndarray:
     """Jacobian (6N, 6N) of ``residual`` at ``unknowns`` with the mobility frozen at ``mobility``.
 
     Parameters
@@ -382,6 +383,9 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
     exact_steric : bool
         Differentiate the steric repulsion exactly instead (for tests: the result then
         equals finite differences of the residual with the mobility frozen).
+    out : ndarray, shape (6N, 6N), Fortran order, optional
+        Where to write it (the stepper reuses one buffer: a fresh 720 KB array at N = 50
+        costs its page faults, about as much as the configuration columns).
 
     Returns
     -------
@@ -389,7 +393,13 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
     """
     x = np.array(unknowns, dtype=float)
     size = x.size
-    jac = np.empty((size, size), order="F")  # column by column, as getrf wants it
+    if out is None:
+        jac = np.empty((size, size), order="F")  # column by column, as getrf wants it
+    elif out.shape == (size, size) and out.dtype == np.float64 and out.flags.f_contiguous:
+        jac = out
+    else:
+        raise ValueError(f"out must be a Fortran-ordered float64 array of shape ({size}, "
+                         f"{size}); got {out.dtype} of shape {out.shape}")
     residual.configure(x)
     radius, strength = _steric_law(residual) if steric or exact_steric else (0.0, 0.0)
     pairs = _steric_pairs(residual.positions, radius, strength, exact_steric)

@@ -18,6 +18,7 @@ steric repulsion) each Broyden solve runs as one compiled kernel
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -213,7 +214,18 @@ class Stepper(HalvingSteps):
         # the Jacobian's own residual: its buffers hold the linearisation point (only its
         # configuration is used; the mobility is frozen in ``_jacobian_matrix``)
         self._jacobian_residual = StepResidual(rod, hydrodynamics, self.forces)
-        self._jacobian_matrix = np.empty((6 * rod.segments, 6 * rod.segments))
+        # buffers reused at every refresh (fresh 720 KB arrays at N = 50 cost their page
+        # faults): the mobility, its Fortran-ordered copy, and the Jacobian, which the LU
+        # factorisation then overwrites (the previous inverse is discarded at a refresh)
+        size = 6 * rod.segments
+        self._jacobian_matrix = np.empty((size, size))
+        self._jacobian_matrix_f = np.empty((size, size), order="F")
+        self._jacobian_buffer = np.empty((size, size), order="F")
+        try:
+            self._mobility_takes_out = "out" in inspect.signature(
+                self._jacobian_mobility.mobility).parameters
+        except (TypeError, ValueError):
+            self._mobility_takes_out = False
         self.inverse: InverseJacobian | None = None
         self._stale = True
 
@@ -236,9 +248,15 @@ class Stepper(HalvingSteps):
         j.prepare(r.old_quaternions, r.old_positions, r.older_positions, r.old_increments,
                   r.active_moments, r.coefficients)
         j.configure(guess)
-        self._jacobian_matrix[:] = self._jacobian_mobility.mobility(j.positions, j.tangents)
-        jac = approximate_jacobian(j, guess, self._jacobian_matrix, steric=self.steric_jacobian)
+        if self._mobility_takes_out:
+            self._jacobian_mobility.mobility(j.positions, j.tangents, out=self._jacobian_matrix)
+        else:
+            self._jacobian_matrix[:] = self._jacobian_mobility.mobility(j.positions, j.tangents)
+        self._jacobian_matrix_f[:] = self._jacobian_matrix
+        jac = approximate_jacobian(j, guess, self._jacobian_matrix_f,
+                                   steric=self.steric_jacobian, out=self._jacobian_buffer)
         c = r.coefficients
+        self.inverse = None  # its LU lived in the buffer the factorisation now overwrites
         self.inverse = InverseJacobian.factorise(jac, c.beta * c.step, overwrite=True)
         self._stale = False
         report.jacobians += 1
