@@ -96,9 +96,9 @@ def test_authors_tensors_match_reference(hydro_reference: Path, name: str) -> No
 
 @pytest.mark.parametrize("tensors", ["swan-brady", "authors"])
 @pytest.mark.parametrize("name", MOBILITY_CASES)
-def test_matrix_free_velocities_match_the_reference_matrices(hydro_reference: Path, name: str,
+def test_apply_velocities_match_the_reference_matrices(hydro_reference: Path, name: str,
                                                               tensors: str) -> None:
-    """``RPY.apply`` (no matrix formed) is the independent reference matrix times (F, T)."""
+    """``RPY.apply`` (no matrix formed in free space) is the reference matrix times (F, T)."""
     d = load_case(hydro_reference, name)
     pos, a, mu, wall = case_args(d)
     ref = d["M" if tensors == "swan-brady" else "M_authors"]
@@ -115,7 +115,7 @@ def test_matrix_free_velocities_match_the_reference_matrices(hydro_reference: Pa
 
 @pytest.mark.parametrize("wall", [False, True])
 @pytest.mark.parametrize("tensors", ["swan-brady", "authors"])
-def test_matrix_free_velocities_equal_the_product_with_overlaps(wall: bool, tensors: str) -> None:
+def test_apply_velocities_equal_the_product_with_overlaps(wall: bool, tensors: str) -> None:
     """Overlapping spheres (the r < 2a forms) and a folded chain: apply == mobility @ ft."""
     rng = np.random.default_rng(3)
     a = 0.01
@@ -129,7 +129,7 @@ def test_matrix_free_velocities_equal_the_product_with_overlaps(wall: bool, tens
         assert rel_err(out, h.mobility(pos) @ ft) < 1e-13
 
 
-def test_matrix_free_velocities_bad_inputs() -> None:
+def test_apply_velocities_bad_inputs() -> None:
     h = RPY(0.5, 1.0, tensors="authors")
     pos = two_spheres(1.5, a=0.5)
     with pytest.raises(ValueError, match=r"force_torque must be a C-contiguous float64 array "

@@ -5,8 +5,8 @@ itself only for its approximate Jacobian. As numpy's functions do, ``mobility`` 
 new (6N, 6N) array, or fills the caller's own ``out`` (in place, no allocation) and returns
 it. A model may also provide ``apply(positions, tangents, force_torque, out)``, the
 velocities without forming the matrix; the step residual uses it where it exists
-(:class:`RPY` does: :func:`flagellum.hydro.rpy_apply.apply_mobility`), else the matrix and
-one product.
+(:class:`RPY` does: :func:`flagellum.hydro.rpy_apply.apply_free_space` in free space), else
+the matrix and one product.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import numpy as np
 from flagellum.hydro import _validation as _v
 from flagellum.hydro.rft import check_rft_status, fill_rft
 from flagellum.hydro.rpy import check_singular, fill_mobility
-from flagellum.hydro.rpy_apply import apply_mobility
+from flagellum.hydro.rpy_apply import apply_free_space
 
 __all__ = ["RFT", "RPY", "Hydrodynamics", "make_hydrodynamics"]
 
@@ -153,9 +153,11 @@ class RPY(_MobilityModel):
 
     def apply(self, positions: np.ndarray, tangents: np.ndarray | None,
               force_torque: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """Velocities ``M (F, T)`` written into ``out``, without forming the matrix.
+        """Velocities ``M (F, T)`` written into ``out``, in free space without the matrix.
 
-        Equal to ``mobility(positions) @ force_torque`` to rounding.
+        Equal to ``mobility(positions) @ force_torque`` to rounding. In free space the
+        matrix is never formed (:func:`flagellum.hydro.rpy_apply.apply_free_space`); above
+        a wall it is filled into a buffer this object keeps, then multiplied (faster there).
 
         Parameters
         ----------
@@ -190,9 +192,15 @@ class RPY(_MobilityModel):
                     f"segment); got {getattr(arr, 'dtype', type(arr).__name__)} of shape "
                     f"{getattr(arr, 'shape', None)}"
                 )
-        check_singular(apply_mobility(pos, self.radius, self.viscosity, self.wall,
-                                      self._authors, force_torque, out), pos.shape[0])
-        return out
+        if not self.wall:
+            check_singular(apply_free_space(pos, self.radius, self.viscosity, self._authors,
+                                            force_torque, out), pos.shape[0])
+            return out
+        buffer = getattr(self, "_buffer", None)
+        if buffer is None or buffer.shape != (size, size):
+            buffer = self._buffer = np.empty((size, size))
+        fill_mobility(pos, self.radius, self.viscosity, True, self._authors, buffer)
+        return np.dot(buffer, force_torque, out=out)
 
     def velocities(
         self, positions: np.ndarray, tangents: np.ndarray, force_torque: np.ndarray

@@ -1,13 +1,17 @@
-"""RPY velocities without the matrix: ``(v, ω) = M (F, T)`` pair by pair.
+"""Free-space RPY velocities without the matrix: ``(v, ω) = M (F, T)`` pair by pair.
 
 A Broyden iteration needs the velocities of one force-torque vector, not the mobility
 matrix: assembling the (6N, 6N) matrix writes 36 numbers a pair twice and the product
-reads them again. Here each pair's blocks are formed in registers (the same coefficients
-as :func:`flagellum.hydro.rpy.fill_free_space` and :func:`~flagellum.hydro.rpy.fill_wall_space`:
-:func:`~flagellum.hydro.rpy._pair_coefficients`, :func:`~flagellum.hydro.wall.image_pair`,
-:func:`~flagellum.hydro.wall.wall_self_coefficients`) and applied to both segments of the
-pair at once. The result equals the dense product to rounding (the sums run in another
-order); the matrix itself is still built where it is needed (the approximate Jacobian).
+reads them again. Here each pair's coefficients (:func:`flagellum.hydro.rpy._pair_coefficients`,
+as :func:`~flagellum.hydro.rpy.fill_free_space` uses them) are applied to both segments of
+the pair at once, segment i's sums kept in registers. The result equals the dense product
+to rounding (the sums run in another order); the matrix itself is still built where it is
+needed (the approximate Jacobian). N = 50: 35 µs against 47 µs for the assembly and the
+product (2026-12-16, development machine).
+
+Above a wall the same scheme was slower than the assembly and the product (97 against
+83 µs: the image blocks' sums do not fit the registers), so there the matrix is kept
+(:meth:`flagellum.hydro.RPY.apply`).
 """
 
 from __future__ import annotations
@@ -18,45 +22,26 @@ import numba
 import numpy as np
 
 from flagellum.hydro.rpy import _pair_coefficients
-from flagellum.hydro.wall import image_pair, wall_self_coefficients
 
-__all__ = ["apply_mobility"]
-
-
-@numba.njit(cache=True, inline="always")
-def _add(v, row, m, scale, x0, x1, x2):
-    """``v[row:row+3] += scale (m x)`` for a row-major 3x3 tuple ``m``."""
-    v[row] += scale * (m[0] * x0 + m[1] * x1 + m[2] * x2)
-    v[row + 1] += scale * (m[3] * x0 + m[4] * x1 + m[5] * x2)
-    v[row + 2] += scale * (m[6] * x0 + m[7] * x1 + m[8] * x2)
-
-
-@numba.njit(cache=True, inline="always")
-def _add_t(v, row, m, scale, x0, x1, x2):
-    """``v[row:row+3] += scale (mᵀ x)`` for a row-major 3x3 tuple ``m``."""
-    v[row] += scale * (m[0] * x0 + m[3] * x1 + m[6] * x2)
-    v[row + 1] += scale * (m[1] * x0 + m[4] * x1 + m[7] * x2)
-    v[row + 2] += scale * (m[2] * x0 + m[5] * x1 + m[8] * x2)
+__all__ = ["apply_free_space"]
 
 
 @numba.njit(cache=True)
-def apply_mobility(positions: np.ndarray, a: float, mu: float, wall: bool, authors: bool,
-                   force_torque: np.ndarray, out: np.ndarray) -> int:
-    """Velocities ``out = M(positions) force_torque`` of the RPY mobility, matrix-free.
+def apply_free_space(positions: np.ndarray, a: float, mu: float, authors: bool,
+                     force_torque: np.ndarray, out: np.ndarray) -> int:
+    """Velocities ``out = M(positions) force_torque`` of the free-space RPY mobility.
 
-    The mobility is that of :func:`flagellum.hydro.rpy.fill_free_space` (``wall`` False)
-    or :func:`~flagellum.hydro.rpy.fill_wall_space`, for validated inputs (no checks).
+    The mobility is that of :func:`flagellum.hydro.rpy.fill_free_space`, never formed;
+    for validated inputs (no checks).
 
     Parameters
     ----------
     positions : numpy.ndarray, shape (N, 3), float64
-        Sphere centres (length); ``z >= a`` with a wall.
+        Sphere centres (length).
     a : float
         Sphere radius (length).
     mu : float
         Viscosity (force · time / length²).
-    wall : bool
-        Add the image terms of a no-slip wall at ``z = 0``.
     authors : bool
         The authors' far-field form, coupling signs and factors; ``False``: the correct
         tensors.
@@ -68,8 +53,8 @@ def apply_mobility(positions: np.ndarray, a: float, mu: float, wall: bool, autho
     Returns
     -------
     int
-        As the fills: ``i * N + j`` of the first coincident pair with the authors' tensors
-        (``out`` is then not meaningful), else -1.
+        As :func:`~flagellum.hydro.rpy.fill_free_space`: ``i * N + j`` of the first
+        coincident pair with the authors' tensors (``out`` is then not meaningful), else -1.
     """
     n = positions.shape[0]
     pi = math.pi
@@ -81,21 +66,7 @@ def apply_mobility(positions: np.ndarray, a: float, mu: float, wall: bool, autho
         for k in range(3):
             out[b + k] = st * ft[b + k]
             out[b + 3 + k] = sr * ft[b + 3 + k]
-        if wall:
-            par, perp, rot, w_f, v_t = wall_self_coefficients(positions[i, 2], a, mu, authors)
-            out[b] += par * ft[b] - v_t * ft[b + 4]
-            out[b + 1] += par * ft[b + 1] + v_t * ft[b + 3]
-            out[b + 2] += perp * ft[b + 2]
-            out[b + 3] += -5.0 * rot * ft[b + 3] - w_f * ft[b + 1]
-            out[b + 4] += -5.0 * rot * ft[b + 4] + w_f * ft[b]
-            out[b + 5] += -2.0 * rot * ft[b + 5]
     singular = -1
-    a2 = a * a
-    f_t = 1.0 / (6.0 * pi * mu)
-    f_r = 1.0 / (16.0 * pi * mu)
-    f_c = 1.0 / (8.0 * pi * mu)
-    s_rt = -1.0
-    s_tr = -3.0 / (4.0 * a * a)
     for i in range(n):
         xi = positions[i, 0]
         yi = positions[i, 1]
@@ -107,6 +78,13 @@ def apply_mobility(positions: np.ndarray, a: float, mu: float, wall: bool, autho
         ti0 = ft[bi + 3]
         ti1 = ft[bi + 4]
         ti2 = ft[bi + 5]
+        # segment i's sums stay in registers through the pairs (i, j > i)
+        vi0 = 0.0
+        vi1 = 0.0
+        vi2 = 0.0
+        wi0 = 0.0
+        wi1 = 0.0
+        wi2 = 0.0
         for j in range(i + 1, n):
             bj = 6 * j
             e0 = xi - positions[j, 0]
@@ -140,35 +118,28 @@ def apply_mobility(positions: np.ndarray, a: float, mu: float, wall: bool, autho
             et = d_ee * (e0 * tj0 + e1 * tj1 + e2 * tj2)
             efi = c_ee * (e0 * fi0 + e1 * fi1 + e2 * fi2)
             eti = d_ee * (e0 * ti0 + e1 * ti1 + e2 * ti2)
-            out[bi] += c_i * fj0 + ef * e0 + gt * (e1 * tj2 - e2 * tj1)
-            out[bi + 1] += c_i * fj1 + ef * e1 + gt * (e2 * tj0 - e0 * tj2)
-            out[bi + 2] += c_i * fj2 + ef * e2 + gt * (e0 * tj1 - e1 * tj0)
-            out[bi + 3] += d_i * tj0 + et * e0 + g * (e1 * fj2 - e2 * fj1)
-            out[bi + 4] += d_i * tj1 + et * e1 + g * (e2 * fj0 - e0 * fj2)
-            out[bi + 5] += d_i * tj2 + et * e2 + g * (e0 * fj1 - e1 * fj0)
-            out[bj] += c_i * fi0 + efi * e0 - gt * (e1 * ti2 - e2 * ti1)
-            out[bj + 1] += c_i * fi1 + efi * e1 - gt * (e2 * ti0 - e0 * ti2)
-            out[bj + 2] += c_i * fi2 + efi * e2 - gt * (e0 * ti1 - e1 * ti0)
-            out[bj + 3] += d_i * ti0 + eti * e0 - g * (e1 * fi2 - e2 * fi1)
-            out[bj + 4] += d_i * ti1 + eti * e1 - g * (e2 * fi0 - e0 * fi2)
-            out[bj + 5] += d_i * ti2 + eti * e2 - g * (e0 * fi1 - e1 * fi0)
-            if not wall:
-                continue
-            # the image blocks of fill_wall_space, applied instead of written
-            tt, rr, k_ij, k_ji = image_pair(xi, yi, zi, positions[j, 0], positions[j, 1],
-                                            positions[j, 2], a2, f_t, f_r, f_c)
-            _add(out, bi, tt, 1.0, fj0, fj1, fj2)
-            _add(out, bi + 3, rr, 1.0, tj0, tj1, tj2)
-            _add_t(out, bj, tt, 1.0, fi0, fi1, fi2)
-            _add_t(out, bj + 3, rr, 1.0, ti0, ti1, ti2)
-            if authors:
-                _add_t(out, bi, k_ij, s_tr, tj0, tj1, tj2)
-                _add(out, bi + 3, k_ij, s_rt, fj0, fj1, fj2)
-                _add_t(out, bj, k_ji, s_tr, ti0, ti1, ti2)
-                _add(out, bj + 3, k_ji, s_rt, fi0, fi1, fi2)
-            else:
-                _add_t(out, bi, k_ji, 1.0, tj0, tj1, tj2)
-                _add(out, bi + 3, k_ij, 1.0, fj0, fj1, fj2)
-                _add_t(out, bj, k_ij, 1.0, ti0, ti1, ti2)
-                _add(out, bj + 3, k_ji, 1.0, fi0, fi1, fi2)
+            vi0 += c_i * fj0 + ef * e0 + gt * (e1 * tj2 - e2 * tj1)
+            vi1 += c_i * fj1 + ef * e1 + gt * (e2 * tj0 - e0 * tj2)
+            vi2 += c_i * fj2 + ef * e2 + gt * (e0 * tj1 - e1 * tj0)
+            wi0 += d_i * tj0 + et * e0 + g * (e1 * fj2 - e2 * fj1)
+            wi1 += d_i * tj1 + et * e1 + g * (e2 * fj0 - e0 * fj2)
+            wi2 += d_i * tj2 + et * e2 + g * (e0 * fj1 - e1 * fj0)
+            vj0 = c_i * fi0 + efi * e0 - gt * (e1 * ti2 - e2 * ti1)
+            vj1 = c_i * fi1 + efi * e1 - gt * (e2 * ti0 - e0 * ti2)
+            vj2 = c_i * fi2 + efi * e2 - gt * (e0 * ti1 - e1 * ti0)
+            wj0 = d_i * ti0 + eti * e0 - g * (e1 * fi2 - e2 * fi1)
+            wj1 = d_i * ti1 + eti * e1 - g * (e2 * fi0 - e0 * fi2)
+            wj2 = d_i * ti2 + eti * e2 - g * (e0 * fi1 - e1 * fi0)
+            out[bj] += vj0
+            out[bj + 1] += vj1
+            out[bj + 2] += vj2
+            out[bj + 3] += wj0
+            out[bj + 4] += wj1
+            out[bj + 5] += wj2
+        out[bi] += vi0
+        out[bi + 1] += vi1
+        out[bi + 2] += vi2
+        out[bi + 3] += wi0
+        out[bi + 4] += wi1
+        out[bi + 5] += wi2
     return singular

@@ -31,7 +31,8 @@ import numpy as np
 from flagellum.forces import StericRepulsion
 from flagellum.hydro.base import RFT, RPY
 from flagellum.hydro.rft import _inverse_drag
-from flagellum.hydro.rpy_apply import apply_mobility
+from flagellum.hydro.rpy import fill_wall_space
+from flagellum.hydro.rpy_apply import apply_free_space
 from flagellum.rod.kirchhoff import place_segments, segment_forces
 from flagellum.solver.broyden import BroydenResult, _max_abs
 from flagellum.solver.jacobian import InverseJacobian, apply_inverse
@@ -91,7 +92,7 @@ def _rft_velocities(positions, frames, force_torque, a, mu, spacing, length, wal
 @numba.njit(cache=True)
 def _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_length,
               steric_radius, steric_strength, old_q, old_pos, older_pos, old_inc, active,
-              coeffs, quaternions, frames, positions, force_torque, velocities,
+              coeffs, quaternions, frames, positions, force_torque, matrix, velocities,
               out) -> bool:
     """The step residual of :class:`~flagellum.solver.residual.StepResidual`, compiled.
 
@@ -115,9 +116,15 @@ def _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_leng
             ok = False
     if ok:
         if hydro_model == RPY_MODEL:
-            # matrix-free, as RPY.apply (the Python residual) computes them
-            if apply_mobility(positions, a_h, mu, wall, authors, force_torque.reshape(-1),
-                              velocities) >= 0:
+            # as RPY.apply (the Python residual) computes them: matrix-free in free space,
+            # the matrix and one product above a wall
+            if wall:
+                if fill_wall_space(positions, a_h, mu, authors, matrix) >= 0:
+                    ok = False
+                else:
+                    velocities[:] = np.dot(matrix, force_torque.reshape(-1))
+            elif apply_free_space(positions, a_h, mu, authors, force_torque.reshape(-1),
+                                  velocities) >= 0:
                 ok = False
         else:
             ok = _rft_velocities(positions, frames, force_torque, a_h, mu, rft_spacing,
@@ -134,7 +141,7 @@ def _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_leng
 def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h, mu,
              rft_spacing, rft_length, steric_radius, steric_strength, old_q, old_pos,
              older_pos, old_inc, active, coeffs, quaternions, frames, positions, force_torque,
-             velocities, lu, pivots, corr_a, corr_b, count, f_out):
+             matrix, velocities, lu, pivots, corr_a, corr_b, count, f_out):
     """Bad Broyden on the step residual, every iteration compiled.
 
     The iteration of :func:`flagellum.solver.broyden.bad_broyden`, operation for operation.
@@ -151,7 +158,7 @@ def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h,
     capacity = corr_a.shape[0]
     _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_length,
               steric_radius, steric_strength, old_q, old_pos, older_pos, old_inc, active,
-              coeffs, quaternions, frames, positions, force_torque, velocities, f)
+              coeffs, quaternions, frames, positions, force_torque, matrix, velocities, f)
     fmax = _max_abs(f)
     if not np.isfinite(fmax):
         f_out[:] = f
@@ -168,7 +175,7 @@ def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h,
             x[i] += dx[i]
         _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_length,
                   steric_radius, steric_strength, old_q, old_pos, older_pos, old_inc, active,
-                  coeffs, quaternions, frames, positions, force_torque, velocities,
+                  coeffs, quaternions, frames, positions, force_torque, matrix, velocities,
                   f_new)
         fmax = _max_abs(f_new)
         if not np.isfinite(fmax):
@@ -208,7 +215,7 @@ def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h,
 def _repeat_iteration(repeats, x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing,
                       rft_length, steric_radius, steric_strength, old_q, old_pos, older_pos,
                       old_inc, active, coeffs, quaternions, frames, positions, force_torque,
-                      velocities, lu, pivots, corr_a, corr_b, count) -> None:
+                      matrix, velocities, lu, pivots, corr_a, corr_b, count) -> None:
     """``repeats`` times one residual and one inverse application (for the benchmark)."""
     size = x.shape[0]
     f = np.empty(size)
@@ -216,7 +223,7 @@ def _repeat_iteration(repeats, x, rod, hydro_model, wall, authors, a_h, mu, rft_
     for _ in range(repeats):
         _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_length,
                   steric_radius, steric_strength, old_q, old_pos, older_pos, old_inc, active,
-                  coeffs, quaternions, frames, positions, force_torque, velocities, f)
+                  coeffs, quaternions, frames, positions, force_torque, matrix, velocities, f)
         apply_inverse(lu, pivots, corr_a, corr_b, count, f, g)
 
 
@@ -241,6 +248,10 @@ class CompiledBroyden:
         rod = residual.rod
         self._rod = np.array([rod.spacing, rod.radius, rod.bending_stiffness,
                               rod.twist_stiffness])
+        n = rod.segments
+        # the wall's mobility buffer (free space and RFT need none)
+        wall_rpy = hydro[0] == RPY_MODEL and hydro[1]
+        self._matrix = np.empty((6 * n, 6 * n)) if wall_rpy else np.empty((0, 0))
 
     @classmethod
     def build(cls, residual: StepResidual, hydrodynamics, forces) -> CompiledBroyden | None:
@@ -278,7 +289,7 @@ class CompiledBroyden:
         return (self._rod, model, wall, authors, a, mu, spacing, length, self._steric[0],
                 self._steric[1], r.old_quaternions, r.old_positions, r.older_positions,
                 r.old_increments, r.active_moments, coeffs, r.quaternions, r.frames,
-                r.positions, r.force_torque, r._velocities)
+                r.positions, r.force_torque, self._matrix, r._velocities)
 
     def solve(self, guess: np.ndarray, inverse: InverseJacobian, tolerance: float,
               max_iterations: int) -> BroydenResult:
