@@ -62,6 +62,26 @@ def _pair_coefficients(r, r2, a, mu, authors, st, sr):
 
 
 @numba.njit(cache=True, inline="always")
+def pair_geometry(xi, yi, zi, xj, yj, zj):
+    """``(e0, e1, e2, r, r2)`` of the pair ``x = r_i - r_j``: the unit vector (zero when
+    the spheres coincide), the distance and its square (length, length²)."""
+    e0 = xi - xj
+    e1 = yi - yj
+    e2 = zi - zj
+    r2 = e0 * e0 + e1 * e1 + e2 * e2
+    r = math.sqrt(r2)
+    if r > 0.0:
+        e0 /= r
+        e1 /= r
+        e2 /= r
+    else:
+        e0 = 0.0
+        e1 = 0.0
+        e2 = 0.0
+    return e0, e1, e2, r, r2
+
+
+@numba.njit(cache=True, inline="always")
 def _bulk_self_blocks(n, a, mu, out):
     """Write the N isolated-sphere self blocks of ``out`` (6N, 6N) and return the bulk
     translational and rotational mobilities ``1/(6πμa)``, ``1/(8πμa³)``.
@@ -229,23 +249,11 @@ def fill_wall_space(
             xj = positions[j, 0]
             yj = positions[j, 1]
             zj = positions[j, 2]
-            e0 = xi - xj
-            e1 = yi - yj
-            e2 = zi - zj
-            r2 = e0 * e0 + e1 * e1 + e2 * e2
-            r = math.sqrt(r2)
-            if r > 0.0:
-                e0 /= r
-                e1 /= r
-                e2 /= r
-            else:
-                e0 = 0.0
-                e1 = 0.0
-                e2 = 0.0
-                if authors:
-                    if singular < 0:
-                        singular = i * n + j
-                    continue  # singular: the caller raises, the buffer is discarded
+            e0, e1, e2, r, r2 = pair_geometry(xi, yi, zi, xj, yj, zj)
+            if r == 0.0 and authors:
+                if singular < 0:
+                    singular = i * n + j
+                continue  # singular: the caller raises, the buffer is discarded
             c_i, c_ee, d_i, d_ee, g = _pair_coefficients(r, r2, a, mu, authors, st, sr)
             gt = -g if authors else g
             e00 = e0 * e0

@@ -21,7 +21,7 @@ import math
 import numba
 import numpy as np
 
-from flagellum.hydro.rpy import _pair_coefficients
+from flagellum.hydro.rpy import _pair_coefficients, pair_geometry
 
 __all__ = ["apply_free_space"]
 
@@ -87,23 +87,12 @@ def apply_free_space(positions: np.ndarray, a: float, mu: float, authors: bool,
         wi2 = 0.0
         for j in range(i + 1, n):
             bj = 6 * j
-            e0 = xi - positions[j, 0]
-            e1 = yi - positions[j, 1]
-            e2 = zi - positions[j, 2]
-            r2 = e0 * e0 + e1 * e1 + e2 * e2
-            r = math.sqrt(r2)
-            if r > 0.0:
-                e0 /= r
-                e1 /= r
-                e2 /= r
-            else:
-                e0 = 0.0
-                e1 = 0.0
-                e2 = 0.0
-                if authors:
-                    if singular < 0:
-                        singular = i * n + j
-                    continue
+            e0, e1, e2, r, r2 = pair_geometry(xi, yi, zi, positions[j, 0], positions[j, 1],
+                                              positions[j, 2])
+            if r == 0.0 and authors:
+                if singular < 0:
+                    singular = i * n + j
+                continue
             c_i, c_ee, d_i, d_ee, g = _pair_coefficients(r, r2, a, mu, authors, st, sr)
             gt = -g if authors else g
             fj0 = ft[bj]
