@@ -283,6 +283,41 @@ def test_default_retries_get_a_violent_start_through():
     np.testing.assert_allclose(done.dataset.time.values, np.arange(5) * period / 60, rtol=1e-12)
 
 
+def test_a_signal_never_lands_inside_a_commit_or_an_import(tmp_path, monkeypatch):
+    """A SIGTERM that comes while the run is writing (a commit, or the import of a file
+    library inside one) must not cut that work in half: the work finishes, the loop stops
+    at the next step, and the run ends as an interrupt. (Raised where it came, it had left a
+    half-imported extension module that failed the interrupt's own commit:
+    "KeyError: '__reduce_cython__'", a sweep point recorded as failed.)"""
+    import os
+    import signal
+
+    from flagellum.simulation import run
+    from flagellum.store import RunWriter, run_status
+
+    real_commit = RunWriter.commit
+    done = []
+
+    def signal_inside_commit(self, checkpoint, status):
+        if status == "running" and self.frames > 2 and not done:
+            os.kill(os.getpid(), signal.SIGTERM)  # in the middle of the commit's work
+            done.append("after the signal")
+        return real_commit(self, checkpoint, status)
+
+    monkeypatch.setattr(RunWriter, "commit", signal_inside_commit)
+    monkeypatch.setattr(RunWriter, "due", lambda self: True)  # a commit at every frame
+    cfg = small(driving={"S": [0, 0, 9], "A": [0, 0, 10], "k": [0, 0, 12.566370614359172]},
+                time={"beat_cycles": 1})
+    path = tmp_path / "run.nc"
+    with pytest.raises(KeyboardInterrupt, match="interrupted by SIGTERM"):
+        run(cfg, path)
+    assert done == ["after the signal"]  # the commit went on past the signal
+    assert run_status(path).startswith("interrupted by SIGTERM")
+    monkeypatch.setattr(RunWriter, "commit", real_commit)
+    resumed = run(cfg, path, resume=True)
+    assert resumed.status == "completed" and resumed.frames == 61
+
+
 def test_a_second_signal_while_the_interrupt_commits_still_ends_as_an_interrupt(tmp_path,
                                                                                  monkeypatch):
     """A cluster's SIGTERM can come twice, or while the run is saving what it has: the run

@@ -456,20 +456,16 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
                           frames=writer.frames, control=control.state(),
                           unconverged_since_frame=unconverged_since_frame)
 
-    # The first SIGINT/SIGTERM inside the stepping loop stops it (``_Interrupt``, caught
-    # below); any signal after that, or outside the loop (while the interrupt saves the
-    # run, or as it ends), is only noted and turned into the same KeyboardInterrupt once
-    # the run is saved, so that no signal escapes as anything but an interrupt.
-    armed = False
+    # A SIGINT/SIGTERM is only noted here; the stepping loop looks for it between steps
+    # and stops there (``_Interrupt``, caught below), so a signal never lands inside an
+    # import, a write or a commit (raised there, it had left a half-imported extension
+    # module behind: "KeyError: '__reduce_cython__'" in the interrupt's own commit). A
+    # signal after that, or outside the loop (while the interrupt saves the run, or as it
+    # ends), becomes the same KeyboardInterrupt once the run is saved.
     pending: list[str] = []
 
     def _on_signal(signum, frame):  # noqa: ARG001
-        nonlocal armed
-        name = signal.Signals(signum).name
-        if armed:
-            armed = False
-            raise _Interrupt(name)
-        pending.append(name)
+        pending.append(signal.Signals(signum).name)
 
     previous_handlers = {}
     if to_file:
@@ -480,13 +476,13 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
                 pass
     two_a = 2.0 * cfg.filament.radius
     try:
-        armed = True
         if pending:  # a signal came before the loop could stop on it
-            armed = False
             raise _Interrupt(pending[0])
         if to_file:
             writer.commit(_checkpoint(), status)
         while not control.finished(state):
+            if pending:  # between two steps: nothing is half-done
+                raise _Interrupt(pending[0])
             try:
                 new, report = stepper.advance(state, control.next_time(state))
             except StepFailure as exc:
@@ -523,19 +519,17 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
                 break
         else:
             status = "completed"
-        armed = False
     except _Interrupt as exc:
         status = f"interrupted by {exc}"
         if to_file:
             writer.commit(_checkpoint(), status)
         raise KeyboardInterrupt(status) from None
     finally:
-        armed = False
         for sig, handler in previous_handlers.items():
             signal.signal(sig, handler)
     if to_file:
         writer.commit(_checkpoint(), status)
-    if pending:  # stopped by a signal as it ended: saved as it is, then the interrupt
+    if pending:  # a signal as the run ended: saved as it is, then the interrupt
         raise KeyboardInterrupt(f"interrupted by {pending[0]} as the run ended ({status})")
     if to_file:
         return RunResult(status, writer.frames, state.step, target)
