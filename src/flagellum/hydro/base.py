@@ -11,6 +11,7 @@ the matrix and one product.
 
 from __future__ import annotations
 
+import inspect
 from typing import Protocol, runtime_checkable
 
 import numpy as np
@@ -47,6 +48,14 @@ class Hydrodynamics(Protocol):
             when given, else a new array.
         """
         ...
+
+
+def mobility_takes_out(model) -> bool:
+    """Whether ``model.mobility`` has an ``out`` parameter (fills a caller's buffer)."""
+    try:
+        return "out" in inspect.signature(model.mobility).parameters
+    except (TypeError, ValueError):
+        return False
 
 
 def _output(out: np.ndarray | None, n: int) -> np.ndarray:
@@ -125,6 +134,7 @@ class RPY(_MobilityModel):
         self.wall = _v.wall_flag(wall)
         self._authors = _v.tensors_choice(tensors)
         self.tensors = tensors
+        self._buffer: np.ndarray | None = None  # the matrix of apply() above a wall
 
     def mobility(self, positions: np.ndarray, tangents: np.ndarray | None = None,
                  out: np.ndarray | None = None) -> np.ndarray:
@@ -196,7 +206,7 @@ class RPY(_MobilityModel):
             check_singular(apply_free_space(pos, self.radius, self.viscosity, self._authors,
                                             force_torque, out), pos.shape[0])
             return out
-        buffer = getattr(self, "_buffer", None)
+        buffer = self._buffer
         if buffer is None or buffer.shape != (size, size):
             buffer = self._buffer = np.empty((size, size))
         fill_mobility(pos, self.radius, self.viscosity, True, self._authors, buffer)

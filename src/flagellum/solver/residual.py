@@ -18,7 +18,6 @@ with ``(v, ω) = M (F, T)`` from the hydrodynamic mobility. Backward Euler is
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -26,6 +25,7 @@ import numba
 import numpy as np
 
 from flagellum.forces import ExternalForce, StericRepulsion
+from flagellum.hydro.base import mobility_takes_out
 from flagellum.rod.kirchhoff import RodParameters, place_segments, segment_forces
 from flagellum.rotations import dexp_inv
 
@@ -118,10 +118,7 @@ class StepResidual:
             [StericRepulsion(rod.radius, rod.steric_strength)] if forces is None
             else list(forces)
         )
-        try:
-            takes_out = "out" in inspect.signature(hydrodynamics.mobility).parameters
-        except (TypeError, ValueError):
-            takes_out = False
+        takes_out = mobility_takes_out(hydrodynamics)
         # the velocities without the matrix where the model can (RPY), else the matrix
         # (in this residual's own buffer where the model takes one) and one product
         self._apply = getattr(hydrodynamics, "apply", None)

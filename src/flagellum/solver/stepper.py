@@ -18,7 +18,6 @@ steric repulsion) each Broyden solve runs as one compiled kernel
 
 from __future__ import annotations
 
-import inspect
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -26,6 +25,7 @@ import numpy as np
 
 from flagellum.driving import Driving
 from flagellum.forces import ExternalForce, StericRepulsion
+from flagellum.hydro.base import mobility_takes_out
 from flagellum.rod.kirchhoff import RodParameters
 from flagellum.solver.broyden import BroydenResult, bad_broyden
 from flagellum.solver.compiled import CompiledBroyden
@@ -221,11 +221,7 @@ class Stepper(HalvingSteps):
         self._jacobian_matrix = np.empty((size, size))
         self._jacobian_matrix_f = np.empty((size, size), order="F")
         self._jacobian_buffer = np.empty((size, size), order="F")
-        try:
-            self._mobility_takes_out = "out" in inspect.signature(
-                self._jacobian_mobility.mobility).parameters
-        except (TypeError, ValueError):
-            self._mobility_takes_out = False
+        self._mobility_takes_out = mobility_takes_out(self._jacobian_mobility)
         self.inverse: InverseJacobian | None = None
         self._stale = True
 
