@@ -201,3 +201,33 @@ def test_rft_swimmer_does_not_approach_the_wall_while_rpy_does(tmp_path):
     numbers = (rft_drop, rpy_drop, rft["pitch_deg"][-1], rpy["pitch_deg"][-1])
     assert abs(rft_drop) < 1e-5 and abs(rft["pitch_deg"][-1]) < 1e-3, numbers
     assert rpy_drop > 1e-4 and rpy["pitch_deg"][-1] > 0.01, numbers
+
+
+def test_a_sweep_counts_a_settled_run_as_done_and_a_wall_contact_as_failed(tmp_path):
+    """The settle stop is an end the configuration asked for: the point is done,
+    analysed (its accumulation height) and marked ``stop = settled``; the 2a stop is a
+    failure with its reason and ``stop = wall``."""
+    import csv
+
+    from flagellum.sweep import load_sweep, run_sweep
+
+    (tmp_path / "base.toml").write_text(
+        "[filament]\nsegments = 12\nradius = 0.01\nspacing = 0.02\n"
+        "[fluid]\nwall_height = 0.021\n"
+        "[driving]\nS = [0.0, 0.0, 9.0]\nA = [0.0, 0.0, 12.0]\n"
+        "[time]\nbeat_cycles = 20\nsettle_beats = 8\nsettle_tolerance = 0.5\n"
+        "[output]\nper_beat = 10\n")
+    (tmp_path / "sweep.toml").write_text(
+        'base = "base.toml"\ncatalogue = "cat"\nskip_cycles = 0\n'
+        '[axes]\n"initial.roll_deg" = [0.0, 90.0]\n')
+    run_sweep(load_sweep(tmp_path / "sweep.toml"), serial=True)
+    with open(tmp_path / "cat" / "runs.csv", newline="") as fh:
+        rows = {float(r["initial.roll_deg"]): r for r in csv.DictReader(fh)}
+    # beat plane parallel to the wall 2.1a above it: settles; turned across it: touches
+    settled, dived = rows[0.0], rows[90.0]
+    assert settled["status"] == "done" and settled["stop"] == "settled", settled
+    assert settled["reason"] == "" and settled["beat_type"] != ""
+    assert float(settled["time_end"]) < 10 * 2 * np.pi / 9.0**4  # stopped at beat 9
+    assert settled["accumulation_reason"] != ""
+    assert dived["status"] == "failed" and dived["stop"] == "wall", dived
+    assert "below 2a" in dived["reason"]

@@ -32,7 +32,7 @@ from flagellum.sweep.worker import read_record, write_atomic
 TABLE = "runs.csv"
 SPEC = "sweep.json"
 #: the columns after the axis keys, in this order; the analysis summary follows
-COLUMNS = ("status", "beat_type", "beat_type_confidence", "reason", "growth_per_beat",
+COLUMNS = ("status", "beat_type", "beat_type_confidence", "reason", "stop", "growth_per_beat",
            "growth_trend", "run_file", "seconds", "cpu_seconds", "key")
 STATUSES = ("done", "failed", "running", "pending")
 
@@ -84,6 +84,7 @@ def build_table(sweep: Sweep, points: list[Point], running: Iterable[str] = (),
             s = rec.get("summary", {})
             row["beat_type"] = s.get("beat_type")
             row["reason"] = rec.get("reason")
+            row["stop"] = rec.get("stop")
             row["growth_per_beat"] = rec.get("growth_per_beat")
             row["growth_trend"] = rec.get("growth_trend")
             row["run_file"] = rec.get("run_file")

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from flagellum.stops import stop_reason
 from flagellum.store import read_run, remove_run, run_status
 
 #: run-file statuses after which the simulator has nothing left to do
@@ -166,7 +167,9 @@ def perform(task: RunTask) -> dict[str, Any]:
     -------
     dict
         The record, as written to ``CATALOGUE/runs/KEY.json``: ``key``, ``status``
-        (``done`` or ``failed``), ``reason`` (why it failed, else None), ``run_file``
+        (``done`` or ``failed``), ``reason`` (why it failed, else None), ``stop``
+        (``"settled"`` for a run ended by ``[time] settle_beats``, which is done,
+        ``"wall"`` for the 2a wall-contact stop, which is failed, else None), ``run_file``
         (relative to the catalogue; empty when there is none), ``run_status`` (the
         file's status), ``seconds`` and ``cpu_seconds`` (wall and CPU time of this call:
         of the last part only for a resumed run), ``resumed`` (whether this call
@@ -202,7 +205,8 @@ def _record(task: RunTask) -> dict[str, Any]:
     record: dict[str, Any] = {"key": task.key, "status": "failed", "reason": task.error,
                               "run_file": "", "run_status": None, "seconds": None,
                               "skip_cycles": task.skip_cycles, "growth_per_beat": None,
-                              "growth_trend": None, "resumed": False, "summary": {}}
+                              "growth_trend": None, "resumed": False, "stop": None,
+                              "summary": {}}
     if task.config_toml is None:
         return record
     if task.stability is not None:
@@ -223,7 +227,8 @@ def _record(task: RunTask) -> dict[str, Any]:
         return record
     record["run_file"] = str(path.relative_to(task.catalogue))
     record["run_status"] = status
-    if status != "completed":
+    record["stop"] = stop_reason(status)
+    if status != "completed" and record["stop"] != "settled":
         record["reason"] = status
         return record
     try:
