@@ -271,6 +271,14 @@ def test_sliding_control_writes_sliding_and_force_to_the_run_file(tmp_path):
     # f^a = f0 + β Δ (α = γ = 0) at every saved frame, and the rod bends (Δ grows)
     np.testing.assert_allclose(f, 4.0 - 2.0 * d, rtol=0, atol=1e-12)
     assert np.abs(d[-1]).max() > 1e-4
+    # no driving frequency: the beat of a self-regulated rod is an outcome, so the
+    # analysis counts measured beats instead of periods of the unused [driving] wave
+    assert ds.attrs["drive_frequency"] == 0.0 and ds.attrs["drive_direction"] == 2
+    from flagellum.analysis import beat_report
+
+    report = beat_report(str(path)).to_dict()
+    assert report["drive_frequency_source"] is None
+    assert any("no driving frequency" in note for note in report["notes"])
 
 
 def resumable_config(beat_cycles: float, adaptive: bool = False):

@@ -17,7 +17,10 @@ EXAMPLES = Path(flagellum.__file__).parent / "examples"
 ROOT = Path(__file__).resolve().parents[1]
 SWEEPS = EXAMPLES / "sweeps"
 CONFIGS = sorted(p for p in EXAMPLES.rglob("*.toml") if SWEEPS not in p.parents)
-SWEEP_FILES = sorted(p for p in SWEEPS.glob("*.toml") if p.name != "base-map.toml")
+#: the simulate configurations the sweep files start from (``base = ...``)
+SWEEP_BASES = sorted(p for p in SWEEPS.glob("*.toml")
+                     if p.name == "base-map.toml" or p.name.endswith("-base.toml"))
+SWEEP_FILES = sorted(p for p in SWEEPS.glob("*.toml") if p not in SWEEP_BASES)
 
 
 def test_examples_live_in_the_package_and_the_repository_links_to_them():
@@ -61,8 +64,10 @@ def test_every_example_sweep_loads_and_states_what_it_maps(path):
     assert "flagellum sweep" in header  # how to run it
 
 
-def test_the_sweeps_base_configuration_loads():
-    load_config(SWEEPS / "base-map.toml")
+@pytest.mark.parametrize("path", SWEEP_BASES, ids=[p.name for p in SWEEP_BASES])
+def test_the_sweeps_base_configurations_load_and_every_one_is_used(path):
+    load_config(path)
+    assert any(f'base = "{path.name}"' in sweep.read_text() for sweep in SWEEP_FILES)
 
 
 @pytest.mark.slow

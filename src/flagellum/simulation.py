@@ -313,9 +313,18 @@ def file_attributes(cfg: SimulationConfig) -> dict:
         "drive_A": np.asarray(cfg.driving.A, dtype=float),
         "drive_k": np.asarray(cfg.driving.k, dtype=float),
         "drive_angular_frequency": np.asarray(cfg.angular_frequencies, dtype=float),
-        "drive_frequency": float(cfg.drive_frequency),
-        "drive_direction": int(cfg.drive_direction),
+        # a self-regulated (sliding-controlled) Cosserat rod has no driving frequency:
+        # its beat frequency is an outcome, which the analysis then measures; its motors
+        # bend it about d3, as the [driving] wave along d3 does
+        "drive_frequency": 0.0 if _self_regulated(cfg) else float(cfg.drive_frequency),
+        "drive_direction": 2 if _self_regulated(cfg) else int(cfg.drive_direction),
     }
+
+
+def _self_regulated(cfg: SimulationConfig) -> bool:
+    """Whether the rod beats on its own: the Cosserat rod under ``[axoneme] driving =
+    "sliding_control"`` ([driving] then only sets the time unit of the step counts)."""
+    return cfg.filament.model == "cosserat" and cfg.axoneme.driving == "sliding_control"
 
 
 def _same_physics(stored: SimulationConfig, given: SimulationConfig) -> list[str]:
