@@ -572,3 +572,34 @@ def test_the_cubic_saturation_bounds_the_beat_above_onset():
     assert saturated[1] > 2.0 * saturated[0]  # it did start to beat
     assert saturated[3] < 1.03 * saturated[2] and saturated[3] < 0.08
     assert linear[1] > 1.4 * saturated[1]
+
+
+def test_a_clamped_base_holds_the_first_segment_where_it_starts_also_on_resume(tmp_path):
+    """``[filament] base = "clamped"``: under the same prescribed beat the free rod's first
+    segment swims off while the clamped one's stays within 2e-3 of that (its tether is
+    1e6 K_B/L³ against loads of order A K_B/L²) and the tail still beats; a run cut short and
+    resumed is the uninterrupted run bit for bit (the clamp is re-anchored at the
+    configuration's start, not at the checkpoint). Refused on the Kirchhoff rod, and
+    absent from the TOML of a free rod."""
+    from flagellum import simulate
+    from flagellum.config import ConfigError, config_from_dict
+    from flagellum.simulation import run
+    from flagellum.store import open_run
+
+    slow = {"S": [0.0, 0.0, 3.0]}  # loads of order K_B/L², as in a self-regulated beat
+    free = simulate(cosserat_config(driving=slow))
+    clamped_cfg = cosserat_config(filament={"base": "clamped"}, driving=slow)
+    clamped = simulate(clamped_cfg, tmp_path / "whole.nc")
+    base_free = float(np.abs(free.position[:, 0] - free.position[0, 0]).max())
+    base_clamped = float(np.abs(clamped.position[:, 0] - clamped.position[0, 0]).max())
+    tip = float(np.abs(clamped.position[:, -1] - clamped.position[0, -1]).max())
+    assert base_free > 0.1 and base_clamped < 2e-3 * base_free and tip > 0.1
+    part = tmp_path / "part.nc"
+    run(cosserat_config(filament={"base": "clamped"}, driving=slow,
+                        time={"beat_cycles": 0.125}), part)
+    run(clamped_cfg, part, resume=True)
+    np.testing.assert_array_equal(open_run(part).position.values, clamped.position.values)
+    assert "base" not in cosserat_config().to_dict()["filament"]
+    assert clamped_cfg.to_dict()["filament"]["base"] == "clamped"
+    with pytest.raises(ConfigError, match=r'\[filament\] base = "clamped" is only available'):
+        config_from_dict({"filament": {"base": "clamped"}})

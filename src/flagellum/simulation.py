@@ -30,7 +30,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from flagellum.config import ConfigError, SimulationConfig
-from flagellum.cosserat.setup import build_cosserat_stepper, cosserat_initial_state
+from flagellum.cosserat.setup import build_cosserat_stepper, clamp_base, cosserat_initial_state
 from flagellum.cosserat.solver import CosseratState
 from flagellum.cosserat.store import frame_variables
 from flagellum.driving import TravellingWave
@@ -130,8 +130,11 @@ def build_stepper(cfg: SimulationConfig) -> Stepper | ReferenceStepper:
         length=cfg.length, wall=cfg.wall, tensors=cfg.fluid.tensors,
     )
     if cfg.filament.model == "cosserat":
-        return build_cosserat_stepper(cfg, build_rod(cfg), hydro, build_driving(cfg),
-                                      build_forces(cfg))
+        stepper = build_cosserat_stepper(cfg, build_rod(cfg), hydro, build_driving(cfg),
+                                         build_forces(cfg))
+        if cfg.filament.base == "clamped":  # held where the run starts, also on --resume
+            clamp_base(stepper, cfg, initial_state(cfg))
+        return stepper
     if cfg.solver.method == "reference":
         return ReferenceStepper(
             build_rod(cfg), hydro, build_driving(cfg), viscosity=cfg.fluid.viscosity,

@@ -163,7 +163,9 @@ class Section(Frozen):
 class FilamentConfig(Section):
     """``[filament]``: geometry (length) and elasticity (force × length²) of the rod, and
     which rod: the Kirchhoff rod, or the shearable Cosserat rod of chapter 8
-    (``docs/cosserat.md``) with its shear stiffness (force) and axoneme diameter (length).
+    (``docs/cosserat.md``) with its shear stiffness (force) and axoneme diameter (length),
+    and, for that rod, a ``base`` that is ``"free"`` (a swimmer) or ``"clamped"`` (its
+    first segment held where it starts, as a basal body fixed to a pipette).
     The rules between these and ``[axoneme]`` are the whole configuration's
     (:class:`~flagellum.config.SimulationConfig`)."""
 
@@ -178,6 +180,16 @@ class FilamentConfig(Section):
     shear_stiffness: Annotated[float | tuple[float, float] | None, RealOrPair(
         "force; S_2, S_3 along d2, d3")] = None
     axoneme_diameter: Annotated[float | None, Real(what="length")] = None
+    base: Annotated[Literal["free", "clamped"], Choice()] = "free"
+
+    def to_dict(self) -> dict[str, Any]:
+        """As :meth:`Section.to_dict`, without ``base`` when it is ``"free"`` (the default),
+        so that the TOML and sweep run key of every configuration written before it
+        existed are unchanged."""
+        out = super().to_dict()
+        if out.get("base") == "free":
+            del out["base"]
+        return out
 
     @model_validator(mode="after")
     def _radius_within_spacing(self) -> FilamentConfig:

@@ -99,6 +99,10 @@ def _check_cosserat(fil: FilamentConfig, axo: AxonemeConfig) -> None:
     ``axoneme_diameter`` and ``[axoneme]``): the shearable rod needs its shear stiffness,
     the sliding control its axoneme diameter, and the Kirchhoff rod takes none of them."""
     if fil.model == "kirchhoff":
+        if fil.base != "free":
+            raise ConfigError('[filament] base = "clamped" is only available for the shearable '
+                              'rod: set [filament] model = "cosserat", or base = "free" (the '
+                              "Kirchhoff rod always swims free).", "[filament] base")
         for name in ("shear_stiffness", "axoneme_diameter"):
             if getattr(fil, name) is not None:
                 key = key_name("filament", name)

@@ -14,6 +14,13 @@ from flagellum.cosserat.solver import CosseratState, CosseratStepper
 from flagellum.rod.cosserat import ShearStiffness
 from flagellum.rod.kirchhoff import RodParameters
 
+#: Stiffness of the clamp of ``[filament] base = "clamped"``: the first segment's centre
+#: is tethered with ``CLAMP_TRANSLATION K_B / L³`` (force / length) and its frame with
+#: ``CLAMP_ROTATION K_B / L`` (force × length / rad), the values of the onset study
+#: (``docs/cosserat.md``), stiff against the rod's own ``K_B / L³`` and ``K_B / L``.
+CLAMP_TRANSLATION: float = 1e6
+CLAMP_ROTATION: float = 1e5
+
 
 def sliding_control(cfg: SimulationConfig) -> SlidingControl | None:
     """The ``[axoneme]`` PID law, or None when the driving is the prescribed moment."""
@@ -42,6 +49,18 @@ def build_cosserat_stepper(cfg: SimulationConfig, rod: RodParameters, hydrodynam
         tolerance=cfg.solver.tolerance, max_iterations=int(cfg.solver.max_iterations),
         max_retries=cfg.solver.max_retries, driving_at_end=cfg.time.driving_time == "end",
         forces=forces)
+
+
+def clamp_base(stepper: CosseratStepper, cfg: SimulationConfig, start: CosseratState) -> None:
+    """Hold the first segment where it is at ``start`` (``[filament] base = "clamped"``).
+
+    The clamp is anchored at the run's starting state (also on ``--resume``, which
+    rebuilds it from the configuration), with the stiffnesses :data:`CLAMP_TRANSLATION`
+    and :data:`CLAMP_ROTATION` in units of the rod's ``K_B`` and ``L``.
+    """
+    kb, length = cfg.filament.bending_stiffness, cfg.length
+    stepper.residual.clamp_base(start, CLAMP_TRANSLATION * kb / length**3,
+                                CLAMP_ROTATION * kb / length)
 
 
 def cosserat_initial_state(cfg: SimulationConfig, first: np.ndarray,
