@@ -603,3 +603,32 @@ def test_a_clamped_base_holds_the_first_segment_where_it_starts_also_on_resume(t
     assert clamped_cfg.to_dict()["filament"]["base"] == "clamped"
     with pytest.raises(ConfigError, match=r'\[filament\] base = "clamped" is only available'):
         config_from_dict({"filament": {"base": "clamped"}})
+
+
+FLUIDS = [{"model": "rpy"}, {"model": "rpy", "tensors": "authors"}, {"model": "rft"},
+          {"model": "rpy", "wall_height": 0.3},
+          {"model": "rpy", "tensors": "authors", "wall_height": 0.3},
+          {"model": "rft", "wall_height": 0.3}]
+
+
+def test_the_self_regulated_rod_runs_in_every_hydrodynamic_model():
+    """The sliding-controlled rod in each model of the simulator as it is (free space
+    and wall, both tensor sets): the steps converge, the motors' force follows the law,
+    and no two models give the same motion (each is really used)."""
+    from flagellum import simulate
+
+    moved = []
+    for fluid in FLUIDS:
+        cfg = cosserat_config(filament={"axoneme_diameter": 0.05, "radius": 0.02},
+                              fluid=fluid, time={"beat_cycles": 0.05},
+                              axoneme={"driving": "sliding_control", "prescribed_force": 4.0,
+                                       "beta": -2.0})
+        ds = simulate(cfg)
+        assert ds.attrs["status"] == "completed", fluid
+        np.testing.assert_allclose(ds.active_force.values, 4.0 - 2.0 * ds.sliding.values,
+                                   rtol=0, atol=1e-12)
+        assert np.isfinite(ds.position.values).all()
+        moved.append(ds.position.values[-1] - ds.position.values[0])
+    for i in range(len(moved)):
+        for j in range(i + 1, len(moved)):
+            assert np.abs(moved[i] - moved[j]).max() > 1e-9, (FLUIDS[i], FLUIDS[j])
