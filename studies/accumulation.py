@@ -93,7 +93,10 @@ def figure(rows: list[dict[str, Any]], path: Path) -> None:
     for tensors, colour in colours.items():
         for S, marker in ((7.0, "^"), (8.0, "o")):
             pts = sorted((r["A"], r["head_height"], r["stop"]) for r in rows
-                         if r["tensors"] == tensors and r["S"] == S and r["head_height"])
+                         if r["tensors"] == tensors and r["S"] == S and r["head_height"]
+                         and r["status"] == "done")
+            failed = [r["A"] for r in rows if r["tensors"] == tensors and r["S"] == S
+                      and r["status"] != "done"]
             if not pts:
                 continue
             a, h, stop = zip(*pts, strict=True)
@@ -101,10 +104,12 @@ def figure(rows: list[dict[str, Any]], path: Path) -> None:
             for ai, hi, si in pts:
                 ax.plot(ai, hi, marker, color=colour,
                         mfc=colour if si == "settled" else "white")
+            for ai in failed:  # no height: the run failed (the reason is in the table)
+                ax.plot(ai, ax.get_ylim()[0], "x", color=colour, ms=8, clip_on=False)
             ax.plot([], [], marker, color=colour, label=f"S = {S:g}, {tensors}")
     ax.set_xlabel("driving amplitude A")
     ax.set_ylabel("head height above the wall (L), last 50 beats")
-    ax.set_title("accumulation height (fig. 7.7); open: not settled by the stop")
+    ax.set_title("fig. 7.7: filled settled, open not, x failed", fontsize=10)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=130)

@@ -22,7 +22,8 @@ def _python(*args: str) -> subprocess.CompletedProcess:
                           text=True, timeout=120)
 
 
-@pytest.mark.parametrize("name", [*MOVED, "stability.seeded_growth"])
+@pytest.mark.parametrize("name", [*MOVED, "stability.seeded_growth", "accumulation",
+                                  "self_regulated"])
 def test_every_study_runs_as_a_module_of_the_studies_package(name):
     done = _python("-m", f"studies.{name}", "--help")
     assert done.returncode == 0, done.stderr
