@@ -44,7 +44,7 @@ def run_row(catalogue: Path, row: dict[str, str], axes: list[str]) -> dict[str, 
         (cycles per time unit), ``S_beat``, ``omega_bar``, ``swimming_speed`` (L per
         time unit), ``out_of_plane_extent`` (σ3/L), ``mean_curvature`` (1/L),
         ``sliding_amplitude`` (max |Δ| over the analysed frames, L), ``force_amplitude``
-        (max |f^a|, force/length), ``final_head_height`` (L, mean of the last 10 % of the
+        (max |f^a|, force/length; both None for a Kirchhoff run), ``final_head_height`` (L, mean of the last 10 % of the
         frames; None in free space) and ``steps_failed`` (retries over the run).
     """
     from flagellum.config import config_from_toml
@@ -74,8 +74,9 @@ def run_row(catalogue: Path, row: dict[str, str], axes: list[str]) -> dict[str, 
             * length**4 / kb
     t0 = float(_number(row.get("time_start")) or 0.0)
     use = ds.time.values >= t0
-    out["sliding_amplitude"] = float(np.abs(ds.sliding.values[use]).max())
-    out["force_amplitude"] = float(np.abs(ds.active_force.values[use]).max())
+    if "sliding" in ds:  # a Cosserat run (the prescribed-moment Kirchhoff rod has none)
+        out["sliding_amplitude"] = float(np.abs(ds.sliding.values[use]).max())
+        out["force_amplitude"] = float(np.abs(ds.active_force.values[use]).max())
     out["steps_failed"] = int(ds.retries.values.sum())
     if cfg.wall:
         z = ds.position.values[:, 0, 2]
