@@ -632,3 +632,23 @@ def test_the_self_regulated_rod_runs_in_every_hydrodynamic_model():
     for i in range(len(moved)):
         for j in range(i + 1, len(moved)):
             assert np.abs(moved[i] - moved[j]).max() > 1e-9, (FLUIDS[i], FLUIDS[j])
+
+
+def test_a_step_guess_below_the_wall_is_retried_shorter_not_an_error():
+    """A guess that puts a sphere below the wall has no mobility: the Jacobian there
+    raises LinAlgError (which the stepper answers by halving the step), not the
+    mobility's ValueError (which had escaped the run as a 'simulation error')."""
+    from flagellum.simulation import build_stepper, initial_state
+
+    cfg = cosserat_config(fluid={"model": "rpy", "wall_height": 0.1})
+    stepper = build_stepper(cfg)
+    state = initial_state(cfg)
+    r = stepper.residual
+    n = cfg.filament.segments
+    r.prepare_step(state, 1e-4, np.zeros((n - 1, 3)))
+    below = state.positions[0] - np.array([0.0, 0.0, 0.5])  # the rod under the wall
+    guess = r.join(below, np.zeros((n, 3)), np.zeros((n - 1, 3)), state.tension,
+                   state.tangent_rates)
+    assert np.isnan(r(guess)).all()
+    with pytest.raises(np.linalg.LinAlgError, match="outside|below|wall"):
+        r.jacobian(guess)

@@ -348,7 +348,11 @@ class CosseratResidual:
         x = np.array(x, dtype=float)
         self.frozen_mobility = None
         f0 = self(x).copy()
-        self.frozen_mobility = self.mobility().copy()
+        try:
+            self.frozen_mobility = self.mobility().copy()
+        except ValueError as exc:  # the guess is outside the mobility's domain (e.g. a
+            # sphere below the wall): no Jacobian there; the step is retried shorter
+            raise np.linalg.LinAlgError(f"no Jacobian at the step's guess: {exc}") from exc
         jac = np.empty((x.size, x.size))
         buf = np.empty(x.size)
         for i in range(x.size):
