@@ -44,8 +44,9 @@ def run_row(catalogue: Path, row: dict[str, str], axes: list[str]) -> dict[str, 
         (cycles per time unit), ``S_beat``, ``omega_bar``, ``swimming_speed`` (L per
         time unit), ``out_of_plane_extent`` (σ3/L), ``mean_curvature`` (1/L),
         ``sliding_amplitude`` (max |Δ| over the analysed frames, L), ``force_amplitude``
-        (max |f^a|, force/length; both None for a Kirchhoff run), ``final_head_height`` (L, mean of the last 10 % of the
-        frames; None in free space) and ``steps_failed`` (retries over the run).
+        (max |f^a|, force/length; both None for a Kirchhoff run), ``final_head_height``
+        (L, mean of the last 10 % of the frames; None in free space) and
+        ``steps_failed`` (retries over the run).
     """
     from flagellum.config import config_from_toml
     from flagellum.cosserat.onset import rft_normal_drag
@@ -103,7 +104,8 @@ def table(catalogue: Path) -> tuple[list[str], list[dict[str, Any]]]:
 
 
 def figure(axes: list[str], rows: list[dict[str, Any]], path: Path) -> None:
-    """Beat frequency, sliding amplitude and swimming speed against the last axis."""
+    """Beat frequency, sliding amplitude and swimming speed against the last axis (the
+    runs that are done; a failed run's partial record is left out)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -113,7 +115,8 @@ def figure(axes: list[str], rows: list[dict[str, Any]], path: Path) -> None:
     groups = sorted({tuple(r[k] for k in axes[:-1]) for r in rows})
     fig, panels = plt.subplots(1, 3, figsize=(11, 3.4))
     for i, group in enumerate(groups):
-        pts = sorted((r[x_key], r) for r in rows if tuple(r[k] for k in axes[:-1]) == group)
+        pts = sorted(((r[x_key], r) for r in rows if r["status"] == "done"
+                      and tuple(r[k] for k in axes[:-1]) == group), key=lambda p: p[0])
         label = ", ".join(str(g) for g in group) or None
         for ax, key, name in zip(panels, ("beat_frequency", "sliding_amplitude",
                                           "swimming_speed"),
