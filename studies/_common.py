@@ -90,3 +90,15 @@ def load_results(path: Path) -> dict[str, Any]:
 def k_label(k: float) -> str:
     """Wavenumber as it appears in result keys and file names, e.g. ``k2pi``."""
     return f"k{k / math.pi:g}pi"
+
+
+def catalogue_arguments(doc: str, what: str, argv: list[str] | None = None):
+    """The command line of a study of a filled sweep catalogue: ``CATALOGUE [--json OUT]
+    [--figure OUT.png]`` (``what`` names the catalogue in the help), parsed."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("catalogue", type=Path, help=f"filled {what} sweep catalogue")
+    parser.add_argument("--json", type=Path, default=None, help="write the table here")
+    parser.add_argument("--figure", type=Path, default=None, help="write the figure here")
+    return parser.parse_args(argv)

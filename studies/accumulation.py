@@ -12,13 +12,13 @@ circles as in the thesis, one colour per coupling).
 
 from __future__ import annotations
 
-import argparse
-import csv
 import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from studies._common import catalogue_arguments
 
 #: beats at the end of a run over which its final heights are averaged
 LAST_BEATS = 50
@@ -32,7 +32,7 @@ def run_row(catalogue: Path, row: dict[str, str]) -> dict[str, Any] | None:
     catalogue : Path
         The sweep's catalogue folder.
     row : dict
-        Its row of ``runs.csv``.
+        Its row of ``runs.csv`` (values parsed, :func:`flagellum.sweep.read_table`).
 
     Returns
     -------
@@ -58,7 +58,7 @@ def run_row(catalogue: Path, row: dict[str, str]) -> dict[str, Any] | None:
     for w in report["windows"]:
         if not labels or labels[-1] != w["beat_type"]:
             labels.append(w["beat_type"])
-    acc = row.get("accumulation_height") or None
+    acc = row.get("accumulation_height")
     return {
         "tensors": row["fluid.tensors"], "S": float(row["driving.S"]),
         "A": float(row["driving.A"]), "status": row["status"], "stop": report["stop"],
@@ -69,15 +69,16 @@ def run_row(catalogue: Path, row: dict[str, str]) -> dict[str, Any] | None:
         "head_height_drift": drift,
         "pitch_deg": float(np.mean(np.asarray(beats["pitch_deg"])[last])) if head.size else None,
         "labels": labels,
-        "accumulation_height": float(acc) if acc else None,
+        "accumulation_height": float(acc) if acc is not None else None,
         "accumulation_reason": row.get("accumulation_reason") or row.get("reason"),
     }
 
 
 def table(catalogue: Path) -> list[dict[str, Any]]:
     """:func:`run_row` for every run of the catalogue that has a run file."""
-    with open(catalogue / "runs.csv", newline="") as fh:
-        rows = list(csv.DictReader(fh))
+    from flagellum.sweep import read_table
+
+    rows, _ = read_table(catalogue)
     return [r for r in (run_row(catalogue, row) for row in rows) if r is not None]
 
 
@@ -117,11 +118,7 @@ def figure(rows: list[dict[str, Any]], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("catalogue", type=Path, help="filled fig. 7.7 sweep catalogue")
-    parser.add_argument("--json", type=Path, default=None, help="write the table here")
-    parser.add_argument("--figure", type=Path, default=None, help="write the figure here")
-    args = parser.parse_args(argv)
+    args = catalogue_arguments(__doc__, "fig. 7.7", argv)
     rows = table(args.catalogue)
     for r in rows:
         drift = "" if r["head_height_drift"] is None else f"{r['head_height_drift']:+.4f}"

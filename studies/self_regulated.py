@@ -15,14 +15,14 @@ Camalet–Jülicher frequency ``ω̄ = ω ζ⊥ L⁴ / K_B`` (ζ⊥ the RFT norm
 
 from __future__ import annotations
 
-import argparse
-import csv
 import json
 import math
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from studies._common import catalogue_arguments
 
 
 def run_row(catalogue: Path, row: dict[str, str], axes: list[str]) -> dict[str, Any]:
@@ -33,7 +33,7 @@ def run_row(catalogue: Path, row: dict[str, str], axes: list[str]) -> dict[str, 
     catalogue : Path
         The sweep's catalogue folder.
     row : dict
-        Its row of ``runs.csv``.
+        Its row of ``runs.csv`` (values parsed, :func:`flagellum.sweep.read_table`).
     axes : list of str
         The sweep's axis keys (the first columns of the table).
 
@@ -52,14 +52,13 @@ def run_row(catalogue: Path, row: dict[str, str], axes: list[str]) -> dict[str, 
     from flagellum.cosserat.onset import rft_normal_drag
     from flagellum.store import open_run
 
-    out: dict[str, Any] = {key: _number(row[key]) for key in axes}
-    out.update(status=row["status"], reason=row.get("reason") or None,
-               beat_type=row.get("beat_type") or None)
-    f = _number(row.get("beat_frequency_per_time"))
+    out: dict[str, Any] = {key: row[key] for key in axes}
+    out.update(status=row["status"], reason=row.get("reason"), beat_type=row.get("beat_type"))
+    f = row.get("beat_frequency_per_time")
     out["beat_frequency"] = f
-    out["swimming_speed"] = _number(row.get("swimming_speed_per_time"))
-    out["out_of_plane_extent"] = _number(row.get("out_of_plane_extent"))
-    out["mean_curvature"] = _number(row.get("mean_curvature"))
+    out["swimming_speed"] = row.get("swimming_speed_per_time")
+    out["out_of_plane_extent"] = row.get("out_of_plane_extent")
+    out["mean_curvature"] = row.get("mean_curvature")
     for key in ("S_beat", "omega_bar", "sliding_amplitude", "force_amplitude",
                 "final_head_height", "steps_failed"):
         out[key] = None
@@ -73,7 +72,7 @@ def run_row(catalogue: Path, row: dict[str, str], axes: list[str]) -> dict[str, 
         out["S_beat"] = length * (mu * omega / kb) ** 0.25
         out["omega_bar"] = omega * rft_normal_drag(cfg.filament.radius, length, mu) \
             * length**4 / kb
-    t0 = float(_number(row.get("time_start")) or 0.0)
+    t0 = float(row.get("time_start") or 0.0)
     use = ds.time.values >= t0
     if "sliding" in ds:  # a Cosserat run (the prescribed-moment Kirchhoff rod has none)
         out["sliding_amplitude"] = float(np.abs(ds.sliding.values[use]).max())
@@ -85,21 +84,12 @@ def run_row(catalogue: Path, row: dict[str, str], axes: list[str]) -> dict[str, 
     return out
 
 
-def _number(text: str | None) -> float | str | None:
-    if text in (None, ""):
-        return None
-    try:
-        return float(text)
-    except ValueError:
-        return text
-
-
 def table(catalogue: Path) -> tuple[list[str], list[dict[str, Any]]]:
     """The sweep's axis keys and :func:`run_row` for every point of the catalogue."""
-    spec = json.loads((catalogue / "sweep.json").read_text())
+    from flagellum.sweep import read_table
+
+    rows, spec = read_table(catalogue)
     axes = list(spec.get("keys") or spec["axes"])
-    with open(catalogue / "runs.csv", newline="") as fh:
-        rows = list(csv.DictReader(fh))
     return axes, [run_row(catalogue, row, axes) for row in rows]
 
 
@@ -140,11 +130,7 @@ def figure(axes: list[str], rows: list[dict[str, Any]], path: Path) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("catalogue", type=Path, help="filled self-regulated sweep catalogue")
-    parser.add_argument("--json", type=Path, default=None, help="write the table here")
-    parser.add_argument("--figure", type=Path, default=None, help="write the figure here")
-    args = parser.parse_args(argv)
+    args = catalogue_arguments(__doc__, "self-regulated", argv)
     axes, rows = table(args.catalogue)
     for r in rows:
         print("  ".join(f"{k}={r[k]}" for k in axes), r["status"], r["beat_type"],
