@@ -292,6 +292,7 @@ def file_attributes(cfg: SimulationConfig) -> dict:
     from flagellum import SIMULATION_TITLE, __version__
 
     physical = {}
+    self_regulated = _self_regulated(cfg)
     scales = cfg.physical_scales
     if scales is not None:  # [physical]: how the file's units convert to µm and seconds
         physical = {"length_scale_um": float(scales.length_scale_um),
@@ -319,8 +320,8 @@ def file_attributes(cfg: SimulationConfig) -> dict:
         # a self-regulated (sliding-controlled) Cosserat rod has no driving frequency:
         # its beat frequency is an outcome, which the analysis then measures; its motors
         # bend it about d3, as the [driving] wave along d3 does
-        "drive_frequency": 0.0 if _self_regulated(cfg) else float(cfg.drive_frequency),
-        "drive_direction": 2 if _self_regulated(cfg) else int(cfg.drive_direction),
+        "drive_frequency": 0.0 if self_regulated else float(cfg.drive_frequency),
+        "drive_direction": 2 if self_regulated else int(cfg.drive_direction),
     }
 
 
