@@ -1,10 +1,12 @@
 """Convergence study of the default time step (the time-to-solution issue).
 
 For each case the same configuration is run at the default step
-(``steps_per_beat`` = ``DEFAULT_STEPS_PER_BEAT``), at a step four times smaller,
-and at a fixed 400 steps per beat, for ``--beats`` beat cycles saved at 20
-frames per beat; the analysis (``flagellum.analysis.compute``) discards the first
-``--skip`` cycles and the runs are compared on
+(``steps_per_beat`` = ``DEFAULT_STEPS_PER_BEAT``, with the default scheme), at a step
+four times smaller, and at a fixed 400 steps per beat, for ``--beats`` beat cycles saved
+at ``--per-beat`` frames per beat (10: a number of frames that divides the default 40, its
+160 and 400 steps, and a candidate 30, so that every run takes exactly its steps; the
+study of the BDF2's 60 steps used 20); the analysis (``flagellum.analysis.compute``)
+discards the first ``--skip`` cycles and the runs are compared on
 
 * the first two POD modes of the signed curvature (relative L2 distance, sign
   aligned), and their variance fractions (relative difference);
@@ -43,13 +45,18 @@ CASES = {
 }
 
 
-def run_case(drive: dict, steps_per_beat: int, beats: float, tensors: str):
-    """Simulate one case and return (dataset, wall seconds)."""
+def run_case(drive: dict, steps_per_beat: int, beats: float, tensors: str,
+             per_beat: int = 10, scheme: dict | None = None):
+    """Simulate one case and return (dataset, wall seconds).
+
+    ``scheme`` holds extra ``[time]`` keys (``order``, ``driving_time``); default: the
+    package's defaults.
+    """
     cfg = SimulationConfig(
         fluid={"tensors": tensors},
         driving={"S": [0, 0, drive["S"]], "A": [0, 0, drive["A"]], "k": [0, 0, drive["k"]]},
-        time={"steps_per_beat": steps_per_beat, "beat_cycles": beats},
-        output={"per_beat": 20},
+        time={"steps_per_beat": steps_per_beat, "beat_cycles": beats, **(scheme or {})},
+        output={"per_beat": per_beat},
     )
     t0 = time.perf_counter()
     ds = simulate(cfg)
@@ -82,7 +89,9 @@ def compare(a, b) -> dict:
         out["out_of_plane_rel"] = float(abs(ob - oa) / oa)
     qa, qb = ra.get("roll_rate"), rb.get("roll_rate")
     if qa is not None and qb is not None and abs(qa) > 0.02:
-        out["roll_rate_rel"] = float(abs(qb - qa) / abs(qa))
+        # magnitudes: a beat and its mirror image (which the seeded start may pick at one
+        # step and not at another) roll at the same rate in opposite senses
+        out["roll_rate_rel"] = float(abs(abs(qb) - abs(qa)) / abs(qa))
     return out
 
 
@@ -97,17 +106,28 @@ def main() -> int:
     p.add_argument("--workdir", default="/tmp")
     p.add_argument("--default", type=int, default=DEFAULT_STEPS_PER_BEAT,
                    help="steps per beat to test as the default (default: the package's)")
+    p.add_argument("--per-beat", type=int, default=10, help="frames saved per beat")
+    p.add_argument("--order", type=int, default=None,
+                   help="[time] order of all three runs (default: the package's)")
+    p.add_argument("--driving-time", default=None,
+                   help="[time] driving_time of all three runs (default: the package's)")
     args = p.parse_args()
     default = args.default
+    scheme = {k: v for k, v in (("order", args.order), ("driving_time", args.driving_time))
+              if v is not None}
+    resolved = SimulationConfig(time=scheme).time
     results = {"date": time.strftime("%Y-%m-%d"), "beats": args.beats, "skip": args.skip,
-               "tensors": args.tensors, "default_steps_per_beat": default, "cases": {}}
+               "tensors": args.tensors, "default_steps_per_beat": default,
+               "per_beat": args.per_beat, "order": resolved.order,
+               "driving_time": resolved.driving_time, "cases": {}}
     for name in args.cases.split(","):
         drive = CASES[name]
         analyses = {}
         seconds = {}
         for spb in (default, 4 * default, 400):
-            ds, sec = run_case(drive, spb, args.beats, args.tensors)
-            path = _write(ds, Path(args.workdir) / f"convergence_{name}_{spb}.nc")
+            ds, sec = run_case(drive, spb, args.beats, args.tensors, args.per_beat, scheme)
+            path = _write(ds, Path(args.workdir)
+                          / f"convergence_{name}_{spb}_o{resolved.order}.nc")
             analyses[spb] = beat_report(path, skip_cycles=args.skip)
             seconds[spb] = sec
             print(f"{name} {spb:>4} steps/beat: {sec:6.1f} s, "

@@ -8,6 +8,11 @@ times as multiples of the N = 50 floor kernel (:func:`flagellum.bench.floor_kern
 timed in this process before and after the runs (the smaller of the two).
 
     python benchmarks/targets.py [--tensors swan-brady,authors] [--beats 100]
+                                 [--orders 3,2]
+
+``--orders`` runs every workload with each ``[time] order`` given (default: the package's
+default only); ``2`` is the BDF2 at its 60 steps a beat with the driving at the start of
+each step, the default before the BDF3, for a before/after comparison in one run.
 """
 
 from __future__ import annotations
@@ -26,6 +31,7 @@ from pathlib import Path
 from threadpoolctl import threadpool_limits
 
 from flagellum.bench import floor_kernel
+from flagellum.config import DEFAULT_ORDER
 
 WORKLOADS = {
     "S9_A15_k4pi_free": ("[driving]\nS = [0.0, 0.0, 9.0]\nA = [0.0, 0.0, 15.0]\n"
@@ -42,33 +48,38 @@ def main() -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--tensors", default="swan-brady,authors")
     p.add_argument("--beats", type=float, default=100.0)
+    p.add_argument("--orders", default="", help="[time] order values to run, e.g. 3,2")
     args = p.parse_args()
+    orders = [int(o) for o in args.orders.split(",") if o] or [None]
     beside = Path(sys.executable).with_name("flagellum")
     exe = str(beside) if beside.exists() else (shutil.which("flagellum") or "flagellum")
     work = Path(tempfile.mkdtemp(prefix="flagellum-targets-"))
     with threadpool_limits(limits=1, user_api="blas"):
         floor_before = floor_kernel(50)
     records = []
-    for tensors in args.tensors.split(","):
-        for name, driving in WORKLOADS.items():
-            wall = "wall_height = 1.5\n" if "wall" in name else ""
-            cfg = work / f"{name}_{tensors}.toml"
-            cfg.write_text(f'[fluid]\ntensors = "{tensors}"\n{wall}{driving}'
-                           f"[time]\nbeat_cycles = {args.beats}\n")
-            out = work / f"{name}_{tensors}.nc"
-            cmd = [exe, "simulate", str(cfg), "-o", str(out), "-q", "--force"]
-            subprocess.run(cmd, capture_output=True, check=True)  # warm numba's cache
-            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-            t0 = time.perf_counter()
-            done = subprocess.run(cmd, capture_output=True, text=True, check=True)
-            seconds = time.perf_counter() - t0
-            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-            cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
-            record = {"workload": name, "tensors": tensors, "wall_s": round(seconds, 2),
-                      "cpu_s": round(cpu, 2), "load": round(os.getloadavg()[0], 2),
-                      "result": done.stderr.strip().splitlines()[-1]}
-            records.append(record)
-            print(json.dumps(record), flush=True)
+    runs = [(t, n, d, o) for o in orders for t in args.tensors.split(",")
+            for n, d in WORKLOADS.items()]
+    for tensors, name, driving, order in runs:
+        wall = "wall_height = 1.5\n" if "wall" in name else ""
+        cfg = work / f"{name}_{tensors}_{order}.toml"
+        scheme = "" if order is None else f"order = {order}\n"
+        cfg.write_text(f'[fluid]\ntensors = "{tensors}"\n{wall}{driving}'
+                       f"[time]\nbeat_cycles = {args.beats}\n{scheme}")
+        out = work / f"{name}_{tensors}_{order}.nc"
+        cmd = [exe, "simulate", str(cfg), "-o", str(out), "-q", "--force"]
+        subprocess.run(cmd, capture_output=True, check=True)  # warm numba's cache
+        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        done = subprocess.run(cmd, capture_output=True, text=True, check=True)
+        seconds = time.perf_counter() - t0
+        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+        record = {"workload": name, "tensors": tensors,
+                  "order": order or DEFAULT_ORDER, "wall_s": round(seconds, 2),
+                  "cpu_s": round(cpu, 2), "load": round(os.getloadavg()[0], 2),
+                  "result": done.stderr.strip().splitlines()[-1]}
+        records.append(record)
+        print(json.dumps(record), flush=True)
     with threadpool_limits(limits=1, user_api="blas"):
         floor = min(floor_before, floor_kernel(50))
     for record in records:

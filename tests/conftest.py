@@ -92,7 +92,9 @@ def oracle_config(ref, *, steps: int | None = None, solver: dict | None = None) 
             **({"wall_height": wall} if wall > 0 else {}),
         },
         driving={"S": ref["S"].tolist(), "A": ref["A"].tolist(), "k": ref["k"].tolist()},
-        time={"dt": float(ref["dt"]), "steps": int(steps or ref["steps"])},
+        # the published scheme: BDF2, the moments at the start of each step
+        time={"dt": float(ref["dt"]), "steps": int(steps or ref["steps"]), "order": 2,
+              "driving_time": "start"},
         initial={"perturbation": 0.0},
         solver=solver or {},
     )

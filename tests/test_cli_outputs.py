@@ -33,7 +33,7 @@ UNWRITABLE = "/proc/flagellum-test"  # no file can be created in /proc, even by 
 SMALL = "[filament]\nsegments = 12\nradius = 0.025\nspacing = 0.05\n[time]\ndt = 1e-4\nsteps = 3\n"
 WALL_STOP = (
     "[filament]\nsegments = 20\nradius = 0.025\nspacing = 0.05\n[fluid]\nwall_height = 0.06\n"
-    "[time]\ndt = 1e-4\nsteps = 200\n[initial]\nperturbation = 1e-2\n"
+    "[time]\ndt = 1e-4\nsteps = 200\norder = 2\n[initial]\nperturbation = 1e-2\n"
 )
 
 

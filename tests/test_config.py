@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -12,6 +13,7 @@ from hypothesis import strategies as st
 from flagellum.config import (
     DEFAULT_DT,
     DEFAULT_STEPS_PER_BEAT,
+    DEFAULT_STEPS_PER_BEAT_BDF2,
     ConfigError,
     DrivingConfig,
     FilamentConfig,
@@ -42,10 +44,10 @@ def test_defaults() -> None:
     assert c.driving.S == (0.0, 0.0, 9.0)
     assert c.driving.A == (0.0, 0.0, 15.0)
     assert c.driving.k == (0.0, 0.0, 12.566370614359172)
-    assert c.time.dt is None and c.time.steps_per_beat == DEFAULT_STEPS_PER_BEAT == 60
-    assert c.time_step == c.beat_period / 60
+    assert c.time.dt is None and c.time.steps_per_beat == DEFAULT_STEPS_PER_BEAT == 40
+    assert c.time_step == c.beat_period / 40
     assert c.time.steps is None and c.time.beat_cycles == 1.0
-    assert not c.time.adaptive and c.time.driving_time == "start"
+    assert not c.time.adaptive and c.time.driving_time == "end" and c.time.order == 3
     undriven = SimulationConfig(driving={"S": [0, 0, 0]}, time={"steps": 3})
     assert undriven.time.dt == DEFAULT_DT == "reference"
     assert undriven.time_step == undriven.reference_dt
@@ -54,6 +56,37 @@ def test_defaults() -> None:
     assert c.solver.max_iterations == 250
     assert c.solver.jacobian == "full" and c.solver.max_retries == 6
     assert c.output.every == 1 and c.output.per_beat is None
+
+
+def test_the_order_resolves_with_its_step_and_driving_time() -> None:
+    """BDF3 at 40 steps a beat, driving at the step's end, where every order is available;
+    the BDF2 at 60, driving at the start, where only it is or when chosen."""
+    bdf2 = SimulationConfig(time={"order": 2}).time
+    assert (bdf2.order, bdf2.steps_per_beat, bdf2.driving_time) == (2, 60, "start")
+    assert DEFAULT_STEPS_PER_BEAT_BDF2 == 60
+    for cfg in (SimulationConfig(solver={"method": "reference"}),
+                SimulationConfig(time={"adaptive": True}, output={"per_beat": 20}),
+                SimulationConfig(filament={"model": "cosserat", "shear_stiffness": 1e4})):
+        assert cfg.time.order == 2
+        assert cfg.time.steps_per_beat in (None, 60)
+    assert SimulationConfig(solver={"method": "reference"}).time.driving_time == "start"
+    explicit = SimulationConfig(time={"order": 3, "steps_per_beat": 50, "driving_time": "start"})
+    assert (explicit.time.order, explicit.time.steps_per_beat) == (3, 50)
+    assert explicit.time.driving_time == "start"
+    assert config_from_toml(explicit.to_toml()) == explicit
+
+
+@pytest.mark.parametrize("settings, named", [
+    ({"time": {"order": 4}}, "[time] order = 4 is not available"),
+    ({"time": {"order": 1}}, "[time] order"),
+    ({"time": {"order": 3}, "solver": {"method": "reference"}}, 'method = "reference"'),
+    ({"time": {"order": 3, "adaptive": True}, "output": {"per_beat": 20}}, "adaptive"),
+    ({"time": {"order": 3}, "filament": {"model": "cosserat", "shear_stiffness": 1e4}},
+     "cosserat"),
+])
+def test_an_order_that_cannot_be_used_is_refused_by_name(settings, named) -> None:
+    with pytest.raises(ConfigError, match=re.escape(named)):
+        SimulationConfig(**settings)
 
 
 def test_max_iterations_default_follows_segments() -> None:
@@ -438,7 +471,7 @@ def test_step_count_run() -> None:
     assert c.time_step == 2e-7 and c.total_steps == 30
     assert c.end_time == pytest.approx(6e-6)
     c = SimulationConfig(time={"steps": 30})
-    assert c.end_time == pytest.approx(30 * c.beat_period / 60)
+    assert c.end_time == pytest.approx(30 * c.beat_period / DEFAULT_STEPS_PER_BEAT)
 
 
 def test_underflowing_driving_frequency_means_no_period():

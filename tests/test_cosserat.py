@@ -240,7 +240,8 @@ def test_simulate_runs_the_cosserat_rod_beside_the_kirchhoff_rod():
 
     cfg = cosserat_config()
     kirchhoff = SimulationConfig(**{**cfg.to_dict(), "filament": {
-        k: v for k, v in cfg.filament.to_dict().items() if k not in ("model", "shear_stiffness")}})
+        k: v for k, v in cfg.filament.to_dict().items() if k not in ("model", "shear_stiffness")},
+        "time": {**cfg.time.to_dict(), "order": 2}})  # the Cosserat rod's BDF2
     a = simulate(cfg)
     b = simulate(kirchhoff)
     assert a.sizes["time"] == b.sizes["time"] == 16

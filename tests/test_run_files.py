@@ -103,6 +103,36 @@ def test_resume_refuses_other_physics(tmp_path):
         run(config_from_dict(d), tmp_path / "a.nc", resume=True)
 
 
+def test_a_run_from_before_the_order_key_resumes_as_the_bdf2_it_was(tmp_path):
+    """A run file whose stored configuration has no ``[time] order`` (written before the
+    key existed) took the BDF2 with the driving at the step's start: resuming it under
+    today's defaults (BDF3) is refused with the keys that continue it, and with them the
+    run goes on as the BDF2 run it was."""
+    from flagellum.simulation import ResumeError
+
+    bdf2 = {"order": 2, "driving_time": "start"}
+    d = load_config(write_config(tmp_path, 12)).to_dict()
+    d["time"].update(bdf2)
+    part = tmp_path / "old.nc"
+    run(config_from_dict(d), part)
+    with h5py.File(part / "checkpoint.nc", "r+") as f:  # as an older version wrote it
+        text = f.attrs["config_toml"]
+        text = text.decode() if isinstance(text, bytes) else str(text)
+        assert "order = 2\n" in text
+        f.attrs["config_toml"] = text.replace("order = 2\n", "")
+    today = load_config(write_config(tmp_path, 30))
+    assert today.time.order == 3
+    with pytest.raises(ResumeError, match=r"\[time\] order.*add \[time\] order = 2"):
+        run(today, part, resume=True)
+    d30 = today.to_dict()
+    d30["time"].update(bdf2)
+    resumed = run(config_from_dict(d30), part, resume=True)
+    whole = run(config_from_dict(d30), tmp_path / "whole.nc")
+    assert resumed.completed and whole.completed
+    np.testing.assert_array_equal(open_run(part).position.values,
+                                  open_run(tmp_path / "whole.nc").position.values)
+
+
 def _cli(*args, **kwargs):
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     return subprocess.run([sys.executable, "-m", "flagellum.cli", *args], capture_output=True,
@@ -213,7 +243,7 @@ def test_step_with_nan_residual_retries_then_stops_keeping_earlier_frames(tmp_pa
     cfg = SimulationConfig(
         filament={"segments": 20, "radius": 0.025, "spacing": 0.05},
         driving={"S": [0, 0, 6.0], "A": [0, 0, 10.0]},
-        time={"dt": 1e-4, "steps": 10},
+        time={"dt": 1e-4, "steps": 10, "driving_time": "start"},  # the moments of t
         output={"every": 2},
         solver={"max_retries": 2},
     )

@@ -315,7 +315,7 @@ def test_a_signal_never_lands_inside_a_commit_or_an_import(tmp_path, monkeypatch
     assert run_status(path).startswith("interrupted by SIGTERM")
     monkeypatch.setattr(RunWriter, "commit", real_commit)
     resumed = run(cfg, path, resume=True)
-    assert resumed.status == "completed" and resumed.frames == 61
+    assert resumed.status == "completed" and resumed.frames == cfg.total_steps + 1
 
 
 def test_a_second_signal_while_the_interrupt_commits_still_ends_as_an_interrupt(tmp_path,

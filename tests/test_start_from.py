@@ -16,21 +16,22 @@ from flagellum.simulation import initial_state, run
 from flagellum.store import read_run
 
 DRIVE = {"S": [0.0, 0.0, 7.0], "A": [0.0, 0.0, 10.0], "k": [0.0, 0.0, 2 * math.pi]}
+BDF2 = {"order": 2}  # the restart's kick is largest with the BDF2's backward-Euler start
 
 
 @pytest.fixture(scope="module")
 def earlier(tmp_path_factory):
     """A completed two-beat run file."""
     path = tmp_path_factory.mktemp("start") / "earlier.nc"
-    cfg = SimulationConfig(driving=DRIVE, time={"beat_cycles": 2}, output={"per_beat": 20})
+    cfg = SimulationConfig(driving=DRIVE, time={"beat_cycles": 2, **BDF2}, output={"per_beat": 20})
     assert run(cfg, path).status == "completed"
     frames = read_run(path)[0]
     return path, frames["position"], frames["quaternion"]
 
 
-def config(path, beats=1.0, **initial):
-    return SimulationConfig(driving=DRIVE, time={"beat_cycles": beats}, output={"per_beat": 20},
-                            initial={"start_from": str(path), **initial})
+def config(path, beats=1.0, time=BDF2, **initial):
+    return SimulationConfig(driving=DRIVE, time={"beat_cycles": beats, **time},
+                            output={"per_beat": 20}, initial={"start_from": str(path), **initial})
 
 
 @pytest.mark.parametrize("frame", [None, -1, 5, -3])
@@ -45,15 +46,28 @@ def test_run_starts_exactly_at_the_chosen_frame(earlier, frame):
 
 def test_continuing_a_run_follows_the_uninterrupted_one(earlier, tmp_path):
     """Two beats, then one more from the last frame, against three beats in one go: the
-    restart (backward Euler, no history) is a small kick that the limit cycle absorbs."""
+    restart (backward Euler, no history) is a small kick that the limit cycle absorbs
+    (BDF2), or a far smaller one (BDF3, which starts in parts of its first step)."""
     path, pos, _ = earlier
-    full = simulate(SimulationConfig(driving=DRIVE, time={"beat_cycles": 3},
+    full = simulate(SimulationConfig(driving=DRIVE, time={"beat_cycles": 3, **BDF2},
                                      output={"per_beat": 20}))
     cont = simulate(config(path, perturbation=0.0))
     diff = np.abs(full.position.values[40:] - cont.position.values).max(axis=(1, 2))
     assert diff[0] < 1e-12
     assert diff[-1] < 2e-4
     assert diff[-1] < diff[1:4].max() / 3  # the kick decays
+    # the BDF3 restarts in parts of its first step (backward Euler on an eighth of it):
+    # a kick more than ten times smaller (3.8e-5 against 6.7e-4 L one frame on)
+    bdf3 = {"order": 3}
+    path3 = tmp_path / "earlier3.nc"
+    run(SimulationConfig(driving=DRIVE, time={"beat_cycles": 2, **bdf3},
+                         output={"per_beat": 20}), path3)
+    full3 = simulate(SimulationConfig(driving=DRIVE, time={"beat_cycles": 3, **bdf3},
+                                      output={"per_beat": 20}))
+    cont3 = simulate(config(path3, perturbation=0.0, time=bdf3))
+    diff3 = np.abs(full3.position.values[40:] - cont3.position.values).max(axis=(1, 2))
+    assert diff3[0] < 1e-12 and diff3[-1] < 2e-4
+    assert diff3[1] < diff[1] / 10
 
 
 def test_perturbation_tilts_each_segment_in_its_own_frame(earlier):

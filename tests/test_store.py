@@ -192,7 +192,8 @@ def test_sigkill_at_random_moments_loses_no_committed_frame(tmp_path):
 def _format1_config(steps: int) -> SimulationConfig:
     return SimulationConfig(filament={"segments": 10, "radius": 0.025, "spacing": 0.1},
                             driving={"S": [0, 0, 6.0], "A": [0, 0, 10.0]},
-                            time={"steps_per_beat": 60, "steps": steps},
+                            time={"steps_per_beat": 60, "steps": steps, "order": 2,
+                                  "driving_time": "start"},  # the scheme it was written with
                             output={"every": 2})
 
 

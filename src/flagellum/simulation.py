@@ -149,6 +149,7 @@ def build_stepper(cfg: SimulationConfig) -> Stepper | ReferenceStepper:
         forces=build_forces(cfg),
         # the steric terms of the Jacobian need a positive mobility (Stepper docstring)
         steric_jacobian=cfg.fluid.tensors != "authors",
+        order=cfg.time.order,
     )
 
 
@@ -331,6 +332,21 @@ def _self_regulated(cfg: SimulationConfig) -> bool:
     return cfg.filament.model == "cosserat" and cfg.axoneme.driving == "sliding_control"
 
 
+def _stored_config(text: str) -> tuple[SimulationConfig, bool]:
+    """The configuration a run file was started with (its ``config_toml``), and whether it
+    was written before ``[time] order`` existed: such a run took the BDF2, which is then
+    its order (the default has since become the BDF3)."""
+    import tomllib
+
+    from flagellum.config import config_from_dict
+
+    data = tomllib.loads(text)
+    before = "order" not in data.get("time", {})
+    if before:
+        data.setdefault("time", {})["order"] = 2
+    return config_from_dict(data), before
+
+
 def _same_physics(stored: SimulationConfig, given: SimulationConfig) -> list[str]:
     """Keys that differ between two configs, ignoring the run length."""
     a = stored.to_dict()
@@ -432,13 +448,17 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
                 old = (" (Cosserat runs written before their checkpoint existed cannot be "
                        "continued: run it again with --force)")
             raise ResumeError(f"cannot resume: {exc}{old}") from exc
-        from flagellum.config import config_from_toml
-
-        diffs = _same_physics(config_from_toml(str(stored["config_toml"])), cfg)
+        stored_cfg, before_order = _stored_config(str(stored["config_toml"]))
+        diffs = _same_physics(stored_cfg, cfg)
         if diffs:
+            hint = ""
+            if before_order and "[time] order" in diffs:
+                hint = ('; it was started before [time] order existed, with the BDF2 and the '
+                        'driving at the start of each step: add [time] order = 2 and '
+                        'driving_time = "start" to continue it')
             raise ResumeError(
                 f"cannot resume {target}: the configuration differs from the one it was "
-                f"started with in {', '.join(diffs)}; only the run length may change"
+                f"started with in {', '.join(diffs)}; only the run length may change{hint}"
             )
         try:
             writer = RunWriter.reopen(target, checkpoint.frames, commit_interval=commit_interval,

@@ -27,8 +27,10 @@ from flagellum.config.sections import (
 from flagellum.config.simulation_config import (
     DEFAULT_BEAT_CYCLES,
     DEFAULT_DT,
+    DEFAULT_ORDER,
     DEFAULT_SETTLE_TOLERANCE,
     DEFAULT_STEPS_PER_BEAT,
+    DEFAULT_STEPS_PER_BEAT_BDF2,
     SimulationConfig,
 )
 
@@ -36,7 +38,9 @@ __all__ = [
     "DEFAULT_BEAT_CYCLES",
     "DEFAULT_DT",
     "DEFAULT_SETTLE_TOLERANCE",
+    "DEFAULT_ORDER",
     "DEFAULT_STEPS_PER_BEAT",
+    "DEFAULT_STEPS_PER_BEAT_BDF2",
     "SOLVER_METHODS",
     "AxonemeConfig",
     "ConfigError",

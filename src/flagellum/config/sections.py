@@ -260,11 +260,20 @@ class TimeConfig(Section):
     steps: Annotated[int | None, Integer()] = None
     beat_cycles: Annotated[float | None, Real()] = None
     adaptive: Annotated[bool, Flag()] = False
+    order: Annotated[int | None, Integer(2, "the order of the multistep formula: 2 or 3")] = None
     error_tolerance: Positive = 1e-4
     driving_time: Annotated[Literal["start", "end"] | None, Choice()] = None
     settle_beats: Annotated[int | None, Integer(
         2, "complete beats the height must stay steady over")] = None
     settle_tolerance: Annotated[float | None, Real(what="filament lengths")] = None
+
+    @field_validator("order", mode="after")
+    @classmethod
+    def _order_two_or_three(cls, order: int | None) -> Any:
+        if order is not None and order > 3:
+            raise ConfigError(f"[time] order = {order} is not available; the multistep formula "
+                              "is the BDF2 (2, the thesis's) or the BDF3 (3).", "[time] order")
+        return order
 
     @model_validator(mode="after")
     def _settle_tolerance_needs_beats(self) -> TimeConfig:

@@ -34,9 +34,18 @@ from flagellum.driving import angular_frequency
 DEFAULT_DT: float | Literal["reference"] = "reference"
 
 #: Default ``[time] steps_per_beat`` of driven runs when neither ``dt`` nor
-#: ``steps_per_beat`` is given (chosen by the convergence study in
-#: ``benchmarks/convergence.py``; undriven runs fall back to :data:`DEFAULT_DT`).
-DEFAULT_STEPS_PER_BEAT: int = 60
+#: ``steps_per_beat`` is given, with the default BDF3 (``[time] order = 3``; chosen by the
+#: convergence study in ``benchmarks/convergence.py``; undriven runs fall back to
+#: :data:`DEFAULT_DT`).
+DEFAULT_STEPS_PER_BEAT: int = 40
+
+#: The same with the BDF2 (``[time] order = 2``: the published solver's replica, the
+#: adaptive controller, the shearable rod, or chosen).
+DEFAULT_STEPS_PER_BEAT_BDF2: int = 60
+
+#: Default ``[time] order`` where every order is available (the Kirchhoff rod, our solver,
+#: fixed steps).
+DEFAULT_ORDER: int = 3
 
 #: Run length (periods of the fastest driving component) when neither
 #: ``[time] steps`` nor ``[time] beat_cycles`` is given.
@@ -153,10 +162,25 @@ def _physical_driving(phy: PhysicalConfig, drv: DrivingConfig, raw: Any) -> Driv
     return drv.model_copy(update=update)
 
 
+def _bdf2_only(tim: TimeConfig, fil: FilamentConfig, sol: SolverConfig) -> str | None:
+    """Why only the BDF2 can be used with these settings, or None if the BDF3 can."""
+    if sol.method == "reference":
+        return '[solver] method = "reference" (the published solver\'s BDF2)'
+    if tim.adaptive:
+        return "[time] adaptive = true (its error estimate is the BDF2's)"
+    if fil.model == "cosserat":
+        return '[filament] model = "cosserat" (its step is the BDF2)'
+    return None
+
+
 def _resolve_time(tim: TimeConfig, out: OutputConfig, drv: DrivingConfig,
-                  omega: float) -> TimeConfig:
-    """``[time]`` with the run length, the step and ``driving_time`` filled in, given the
-    fastest driving frequency ``omega`` of ``drv`` (0: undriven)."""
+                  omega: float, bdf2_only: str | None = None) -> TimeConfig:
+    """``[time]`` with the run length, the step, ``order`` and ``driving_time`` filled in,
+    given the fastest driving frequency ``omega`` of ``drv`` (0: undriven) and why only the
+    BDF2 can be used (:func:`_bdf2_only`; None: both orders can)."""
+    if tim.order == 3 and bdf2_only is not None:
+        raise ConfigError(f"[time] order = 3 cannot be used with {bdf2_only}; use order = 2 "
+                          "or leave it out.", "[time] order")
     if omega == 0.0:
         why = ("there is no driving period because all components of [driving] S = "
                f"{fmt(drv.S)} are zero (or so small that S⁴ K_B / (μ L⁴) is zero)")
@@ -171,14 +195,19 @@ def _resolve_time(tim: TimeConfig, out: OutputConfig, drv: DrivingConfig,
             raise ConfigError(f"[time] steps is required: {why}, so the run length cannot "
                               f"be given in beats.", "[time] steps")
     update: dict[str, Any] = {}
+    order = tim.order or (2 if bdf2_only is not None else DEFAULT_ORDER)
+    update["order"] = order
     if omega > 0.0 and tim.steps is None and tim.beat_cycles is None:
         update["beat_cycles"] = DEFAULT_BEAT_CYCLES
     if tim.dt is None and tim.steps_per_beat is None and omega > 0.0:
-        update["steps_per_beat"] = DEFAULT_STEPS_PER_BEAT
+        update["steps_per_beat"] = DEFAULT_STEPS_PER_BEAT if order == 3 \
+            else DEFAULT_STEPS_PER_BEAT_BDF2
     elif tim.dt is None and tim.steps_per_beat is None:
         update["dt"] = DEFAULT_DT
     if tim.driving_time is None:
-        update["driving_time"] = "end" if tim.adaptive else "start"
+        # the moments at the step's end keep the scheme's order (at its start the lag is
+        # first order: the published solver's choice, kept for the BDF2)
+        update["driving_time"] = "end" if tim.adaptive or order == 3 else "start"
     tim = tim.model_copy(update=update)
     if tim.adaptive:
         if out.per_beat is None:
@@ -252,7 +281,8 @@ class SimulationConfig(Frozen):
         if not math.isfinite(omega):
             raise ConfigError(f"[driving] S = {fmt(drv.S)} gives an infinite driving frequency "
                               "S⁴ K_B / (μ L⁴); use smaller values.", "[driving] S")
-        sec["time"] = tim = _resolve_time(tim, sec["output"], drv, omega)
+        sec["time"] = tim = _resolve_time(tim, sec["output"], drv, omega,
+                                          _bdf2_only(tim, fil, sol))
         if sol.max_iterations is None:
             sec["solver"] = sol = sol.model_copy(update={"max_iterations": 5 * fil.segments})
         if sol.method == "reference":
@@ -271,11 +301,16 @@ class SimulationConfig(Frozen):
             and absent (``None``) keys omitted. ``config_from_dict`` of the
             result gives an equal configuration. A Kirchhoff rod's has neither
             ``[filament] model`` nor ``[axoneme]``: its TOML (and its sweep run key)
-            is the same as before the Cosserat rod existed.
+            is the same as before the Cosserat rod existed. Where the BDF2 is the only
+            order (the replica, adaptive steps, the Cosserat rod), ``[time] order`` is
+            left out too, for the same reason.
         """
         out = {name: getattr(self, name).to_dict() for name in SECTIONS}
         if not out["physical"]:  # optional: absent unless given
             del out["physical"]
+        if _bdf2_only(self.time, self.filament, self.solver) is not None:
+            # the one order there is: the TOML and run key as before ``order`` existed
+            del out["time"]["order"]
         if self.filament.model == "kirchhoff":  # the Kirchhoff rod's settings as before
             del out["filament"]["model"], out["axoneme"]
         return out

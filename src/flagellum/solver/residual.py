@@ -14,6 +14,16 @@ with ``(v, ω) = M (F, T)`` from the hydrodynamic mobility. Backward Euler is
 ``a₁ = 1, a₂ = c = 0, β = 1``; the variable-step BDF2 with step ratio
 ``ρ = h / h'`` is ``a₁ = (1+ρ)²/(1+2ρ)``, ``a₂ = −ρ²/(1+2ρ)``, ``c = ρ²/(1+2ρ)``,
 ``β = (1+ρ)/(1+2ρ)`` (``4/3, −1/3, 1/3, 2/3`` at ``ρ = 1``, thesis eqs. 3.38–3.40).
+
+The variable-step BDF3 (``[time] order = 3``, not in the thesis) adds the centres and
+orientations of one more step back, ``r_n(t−h'−h'')`` and ``σ_n``, the orientation then in
+the coordinates of the step's start (``exp(σ_n) q_n(t) = q_n(t−h'−h'')``, where the last
+two steps' increments give ``σ_n = log(exp(−u_n(t−h')) exp(−u_n(t)))``). Its fourth
+coefficient ``a₃`` multiplies them: ``… − a₃ r_n(t−h'−h'')`` and ``… − a₃ σ_n``
+(fixed step: ``18/11, −9/11, 9/11, 2/11`` and ``β = 6/11``). :meth:`StepResidual.
+prepare_step` folds that term into the two history arrays (``a₂ r' + a₃ r''`` as
+``a₂ (r' + (a₃/a₂) r'')``), so one residual kernel serves both orders, and order 2 is
+computed exactly as before.
 """
 
 from __future__ import annotations
@@ -27,7 +37,12 @@ import numpy as np
 from flagellum.forces import ExternalForce, StericRepulsion
 from flagellum.hydro.base import mobility_takes_out
 from flagellum.rod.kirchhoff import RodParameters, place_segments, segment_forces
-from flagellum.rotations import dexp_inv
+from flagellum.rotations import dexp_inv, exp_map_many, log_map_many, quat_mul_many
+
+BDF3_MAX_GROWTH = 1.5
+"""The largest step ratio ``h/h'`` :meth:`StepResidual.prepare_step` takes as BDF3 (the
+variable-step BDF3 is zero-stable for ratios up to about 1.5; a larger growth, as after
+halved sub-steps, is one BDF2 step)."""
 
 
 @dataclass(frozen=True)
@@ -39,6 +54,7 @@ class StepCoefficients:
     c: float
     beta: float
     step: float
+    a3: float = 0.0
 
     @classmethod
     def backward_euler(cls, step: float) -> StepCoefficients:
@@ -51,6 +67,33 @@ class StepCoefficients:
         rho = step / previous_step
         d = 1.0 + 2.0 * rho
         return cls((1.0 + rho) ** 2 / d, -(rho**2) / d, rho**2 / d, (1.0 + rho) / d, step)
+
+    @classmethod
+    def bdf3(cls, step: float, previous_step: float, earlier_step: float) -> StepCoefficients:
+        """Variable-step BDF3 of step ``h`` after steps ``h'`` and (before it) ``h''``.
+
+        From the derivative at ``t + h`` of the cubic through the four times
+        ``t + h, t, t − h', t − h' − h''``: with ``τ_j`` those times relative to ``t + h`` and
+        ``ℓ_j`` their Lagrange polynomials, ``β h = 1/ℓ₀'(0)`` and
+        ``a_j = −ℓ_j'(0)/ℓ₀'(0)``.
+        """
+        taus = (0.0, -step, -step - previous_step, -step - previous_step - earlier_step)
+        derivative = []
+        for j in range(4):
+            if j == 0:
+                derivative.append(sum(1.0 / (0.0 - taus[k]) for k in range(1, 4)))
+                continue
+            numerator = 1.0
+            denominator = 1.0
+            for k in range(4):
+                if k != j:
+                    denominator *= taus[j] - taus[k]
+                    if k != 0:
+                        numerator *= 0.0 - taus[k]
+            derivative.append(numerator / denominator)
+        d0 = derivative[0]
+        a1, a2, a3 = (-derivative[j] / d0 for j in (1, 2, 3))
+        return cls(a1, a2, -a2, 1.0 / (d0 * step), step, a3)
 
 
 @numba.njit(cache=True)
@@ -155,19 +198,35 @@ class StepResidual:
         self.active_moments[:] = active_moments
         self.coefficients = coefficients
 
-    def prepare_step(self, state, step: float, active_moments: np.ndarray) -> StepCoefficients:
+    def prepare_step(self, state, step: float, active_moments: np.ndarray,
+                     order: int = 2) -> StepCoefficients:
         """:meth:`prepare` the step of length ``step`` from ``state`` (a ``RodState``).
 
         Backward Euler when ``state`` has no previous step (the first step of a run),
-        else variable-step BDF2 after ``state.last_step``; returns the coefficients.
+        else variable-step BDF2 after ``state.last_step``. With ``order = 3``, the BDF3
+        once ``state`` has two previous steps, unless the step grows by more than
+        :data:`BDF3_MAX_GROWTH` over the last one (the step after halved sub-steps), which
+        is taken as BDF2. Returns the coefficients.
         """
+        if order not in (2, 3):
+            raise ValueError(f"order must be 2 or 3, not {order!r}")
+        increments = state.increments
         if state.last_step > 0.0:
-            coefficients = StepCoefficients.bdf2(step, state.last_step)
-            older = state.previous_positions
+            if (order == 3 and state.previous_step > 0.0
+                    and step <= BDF3_MAX_GROWTH * state.last_step):
+                coefficients = StepCoefficients.bdf3(step, state.last_step, state.previous_step)
+                ratio = coefficients.a3 / coefficients.a2
+                older = state.previous_positions + ratio * state.earlier_positions
+                earliest = log_map_many(quat_mul_many(exp_map_many(-state.previous_increments),
+                                                      exp_map_many(-state.increments)))
+                increments = state.increments - ratio * earliest
+            else:
+                coefficients = StepCoefficients.bdf2(step, state.last_step)
+                older = state.previous_positions
         else:
             coefficients = StepCoefficients.backward_euler(step)
             older = state.positions
-        self.prepare(state.quaternions, state.positions, older, state.increments,
+        self.prepare(state.quaternions, state.positions, older, increments,
                      active_moments, coefficients)
         return coefficients
 

@@ -112,9 +112,16 @@ class HalvingSteps:
         if not end_time > state.time:
             raise ValueError(f"end_time {end_time!r} must be after the state's time {state.time!r}")
         report = StepReport()
-        new = self._advance(state, end_time, 0, report)
+        new = state
+        for time in self._sub_step_ends(state, end_time):
+            new = self._advance(new, time, 0, report)
         new.step = state.step + 1
         return new, report
+
+    def _sub_step_ends(self, state, end_time: float) -> list[float]:
+        """The times at which the scheduled step to ``end_time`` is taken in parts (the last
+        is ``end_time``); one part unless a subclass starts its formula in smaller steps."""
+        return [end_time]
 
 
 class Stepper(HalvingSteps):
@@ -158,6 +165,9 @@ class Stepper(HalvingSteps):
     compiled : bool
         Solve built-in models in the compiled kernel (default); False forces the
         Python iteration (for tests and new models).
+    order : {2, 3}
+        Order of the multistep formula after the first steps: the thesis's BDF2 (2) or the
+        BDF3 (3; :meth:`~flagellum.solver.residual.StepResidual.prepare_step`).
     steric_jacobian : bool
         Carry the restoring part of the steric repulsion of segments in contact in the
         approximate Jacobian (default; :func:`flagellum.solver.jacobian._steric_pairs`).
@@ -186,9 +196,13 @@ class Stepper(HalvingSteps):
         forces: Sequence[ExternalForce] | None = None,
         compiled: bool = True,
         steric_jacobian: bool = True,
+        order: int = 2,
     ) -> None:
         if jacobian not in ("full", "local"):
             raise ValueError(f"jacobian must be 'full' or 'local', not {jacobian!r}")
+        if order not in (2, 3):
+            raise ValueError(f"order must be 2 or 3, not {order!r}")
+        self.order = order
         self.rod = rod
         self.driving = driving
         self.tolerance = tolerance
@@ -268,6 +282,20 @@ class Stepper(HalvingSteps):
         return abs(self.inverse.step - bh) > 0.2 * bh
 
     # -- stepping -------------------------------------------------------------
+    def _sub_step_ends(self, state: RodState, end_time: float) -> list[float]:
+        """The BDF3's first scheduled step is taken as parts of 1/8, 1/8, 1/4 and 1/2 of it.
+
+        The first part is backward Euler, whose local error (second order in its step) would
+        otherwise stay in the run as a second-order global error; on an eighth of the step it
+        is 64 times smaller. The later parts grow by at most 2 (the BDF2 is zero-stable up to
+        1 + √2); the next scheduled step, twice the last part, is a BDF2 step
+        (:data:`~flagellum.solver.residual.BDF3_MAX_GROWTH`) and the BDF3 follows.
+        """
+        if self.order != 3 or state.last_step > 0.0:
+            return [end_time]
+        step = end_time - state.time
+        return [state.time + f * step for f in (0.125, 0.25, 0.5)] + [end_time]
+
     def _guess(self, state: RodState, coefficients: StepCoefficients) -> np.ndarray:
         """Linear extrapolation of ``r₁``, ``u`` and ``λ`` from the last two steps.
 
@@ -304,7 +332,8 @@ class Stepper(HalvingSteps):
         n = self.rod.segments
         coefficients = self.residual.prepare_step(
             state, step,
-            self.driving.moments(state.time + step if self.driving_at_end else state.time))
+            self.driving.moments(state.time + step if self.driving_at_end else state.time),
+            self.order)
         guess = self._guess(state, coefficients)
         fresh = False
         if self._needs_refresh(coefficients):
