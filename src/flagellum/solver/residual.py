@@ -28,6 +28,7 @@ computed exactly as before.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -37,7 +38,7 @@ import numpy as np
 from flagellum.forces import ExternalForce, StericRepulsion
 from flagellum.hydro.base import mobility_takes_out
 from flagellum.rod.kirchhoff import RodParameters, place_segments, segment_forces
-from flagellum.rotations import dexp_inv, exp_map_many, log_map_many, quat_mul_many
+from flagellum.rotations import dexp_inv, exp_map, log_map_many, quat_mul_many
 
 BDF3_MAX_GROWTH = 1.5
 """The largest step ratio ``h/h'`` :meth:`StepResidual.prepare_step` takes as BDF3 (the
@@ -94,6 +95,32 @@ class StepCoefficients:
         d0 = derivative[0]
         a1, a2, a3 = (-derivative[j] / d0 for j in (1, 2, 3))
         return cls(a1, a2, -a2, 1.0 / (d0 * step), step, a3)
+
+
+@functools.lru_cache(maxsize=64)
+def _bdf3_coefficients(step: float, previous_step: float, earlier_step: float
+                       ) -> StepCoefficients:
+    """:meth:`StepCoefficients.bdf3`, remembered (a fixed-step run asks for one set)."""
+    return StepCoefficients.bdf3(step, previous_step, earlier_step)
+
+
+@numba.njit(cache=True)
+def _fold_bdf3_history(previous_positions, earlier_positions, increments, previous_increments,
+                       ratio, older, folded) -> None:
+    """The BDF3's third history term folded into the BDF2's two arrays (module docstring):
+    ``older = r' + (a₃/a₂) r''`` and ``folded = u − (a₃/a₂) σ`` with
+    ``σ = log(exp(−u') exp(−u))``, for (N, 3) arrays; ``ratio`` is ``a₃/a₂``."""
+    n = increments.shape[0]
+    p = np.empty((1, 4))
+    q = np.empty((1, 4))
+    for i in range(n):
+        for k in range(3):
+            older[i, k] = previous_positions[i, k] + ratio * earlier_positions[i, k]
+        exp_map(-previous_increments[i], p[0])
+        exp_map(-increments[i], q[0])
+        sigma = log_map_many(quat_mul_many(p, q))
+        for k in range(3):
+            folded[i, k] = increments[i, k] - ratio * sigma[0, k]
 
 
 @numba.njit(cache=True)
@@ -214,12 +241,12 @@ class StepResidual:
         if state.last_step > 0.0:
             if (order == 3 and state.previous_step > 0.0
                     and step <= BDF3_MAX_GROWTH * state.last_step):
-                coefficients = StepCoefficients.bdf3(step, state.last_step, state.previous_step)
-                ratio = coefficients.a3 / coefficients.a2
-                older = state.previous_positions + ratio * state.earlier_positions
-                earliest = log_map_many(quat_mul_many(exp_map_many(-state.previous_increments),
-                                                      exp_map_many(-state.increments)))
-                increments = state.increments - ratio * earliest
+                coefficients = _bdf3_coefficients(step, state.last_step, state.previous_step)
+                older = np.empty_like(state.previous_positions)
+                increments = np.empty_like(state.increments)
+                _fold_bdf3_history(state.previous_positions, state.earlier_positions,
+                                   state.increments, state.previous_increments,
+                                   coefficients.a3 / coefficients.a2, older, increments)
             else:
                 coefficients = StepCoefficients.bdf2(step, state.last_step)
                 older = state.previous_positions
