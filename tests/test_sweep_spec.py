@@ -70,6 +70,22 @@ def test_key_is_a_hash_of_the_resolved_settings(tmp_path):
     assert s.points()[0].key == run_key(a)
 
 
+def test_a_bdf2_point_keeps_the_key_it_had_before_the_order_key():
+    """A catalogue computed when the BDF2 was the only scheme goes on with ``order = 2`` in
+    its base: the keys below are those of 936e644 (before ``[time] order`` existed), and
+    the BDF3 default is another run."""
+    from flagellum.sweep.keys import stability_key
+
+    bdf2 = SimulationConfig(driving={"S": [0, 0, 2.0], "A": [0, 0, 5.0]},
+                            time={"beat_cycles": 150, "order": 2},
+                            initial={"perturbation": 1e-4})
+    assert run_key(bdf2) == "a546b256e570989b"
+    assert stability_key(bdf2, {"beats": 5, "steps": 200, "seed": 0}) == "82185245bfb7f92c"
+    bdf3 = SimulationConfig(driving={"S": [0, 0, 2.0], "A": [0, 0, 5.0]},
+                            time={"beat_cycles": 150}, initial={"perturbation": 1e-4})
+    assert bdf3.time.order == 3 and run_key(bdf3) != run_key(bdf2)
+
+
 def test_an_invalid_point_is_kept_with_its_reason(tmp_path):
     s = load_sweep(sweep_file(tmp_path, '[axes]\n"driving.S" = [9, -1]\n', base=None))
     good, bad = s.points()

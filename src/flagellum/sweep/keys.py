@@ -24,8 +24,19 @@ def _digest(data: Any) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()[:KEY_LENGTH]
 
 
+def _keyed_settings(cfg: SimulationConfig) -> dict[str, Any]:
+    """``cfg.to_dict()`` without ``[time] order = 2``: the BDF2 was the only order before
+    the key existed, so a BDF2 configuration keeps the key it had then (a catalogue of that
+    time goes on with ``order = 2`` in its base)."""
+    data = cfg.to_dict()
+    if data["time"].get("order") == 2:
+        del data["time"]["order"]
+    return data
+
+
 def run_key(cfg: SimulationConfig) -> str:
-    """The key of a run: SHA-256 (first 16 hex digits) of its resolved settings.
+    """The key of a run: SHA-256 (first 16 hex digits) of its resolved settings
+    (:meth:`SimulationConfig.to_dict`, without ``[time] order`` when it is 2).
 
     Parameters
     ----------
@@ -37,7 +48,7 @@ def run_key(cfg: SimulationConfig) -> str:
     str
         16 lower-case hex digits.
     """
-    return _digest(cfg.to_dict())
+    return _digest(_keyed_settings(cfg))
 
 
 def stability_key(cfg: SimulationConfig, settings: dict[str, Any]) -> str:
@@ -55,7 +66,7 @@ def stability_key(cfg: SimulationConfig, settings: dict[str, Any]) -> str:
     str
         16 hex digits, never equal to the :func:`run_key` of a simulation.
     """
-    return _digest({"stability": settings, "config": cfg.to_dict()})
+    return _digest({"stability": settings, "config": _keyed_settings(cfg)})
 
 
 def raw_key(raw: dict[str, Any]) -> str:
