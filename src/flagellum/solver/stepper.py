@@ -1,11 +1,12 @@
 """One implicit step of the rod: guess, approximate Jacobian, Broyden, retries.
 
-The first step is backward Euler, every later one the variable-step BDF2 (see
-:mod:`flagellum.solver.residual`). A step that Broyden cannot converge in its
-budget is first retried with a freshly computed Jacobian, then split into two
-half steps that end at the same time (recursively, up to ``max_retries``
-halvings); if that fails too, :class:`StepFailure` is raised and the caller
-keeps everything saved so far.
+The first step is backward Euler, the second the variable-step BDF2, and every later one
+the BDF2 or, with ``order = 3``, the variable-step BDF3, whose first scheduled step is
+taken in parts (:meth:`Stepper._sub_step_ends`; see :mod:`flagellum.solver.residual`).
+A step that Broyden cannot converge in its budget is first retried with a freshly
+computed Jacobian, then split into two half steps that end at the same time
+(recursively, up to ``max_retries`` halvings); if that fails too, :class:`StepFailure` is
+raised and the caller keeps everything saved so far.
 
 The stepper is given its physics as objects: the hydrodynamics (anything with
 ``mobility``, :class:`flagellum.hydro.Hydrodynamics`), the driving (anything with

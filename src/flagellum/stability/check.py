@@ -66,7 +66,8 @@ def solver_response(cfg: SimulationConfig, orbit: PeriodicOrbit, y0: np.ndarray,
     duration : float
         How long to run (time).
     steps : int
-        Equal solver steps over ``duration`` (BDF2 after a backward-Euler first step).
+        Equal solver steps over ``duration`` (the multistep formula of ``cfg``'s
+        ``[time] order``, from a backward-Euler first step).
     epsilon : float, default 1e-6
         Finite-difference amplitude (rad for ``α, β``).
 
