@@ -61,3 +61,20 @@ def test_small_angle_branches_are_continuous():
         np.testing.assert_allclose(out, expected, atol=1e-12)
         np.testing.assert_allclose(_exp(u), [np.cos(theta / 2), np.sin(theta / 2), 0, 0],
                                    atol=1e-15)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3),
+       st.sampled_from([1e-9, 1e-7, 2e-6, 1e-3, 0.5, 3.0]))
+def test_log_map_inverts_exp_map_up_to_pi(direction, angle):
+    """log(exp(u)) = u for rotations by less than π, across the small-angle branch, and
+    the sign of the quaternion does not matter."""
+    from flagellum.rotations import exp_map_many, log_map_many
+
+    d = np.asarray(direction)
+    if np.linalg.norm(d) < 1e-3:
+        d = np.array([0.3, -0.2, 0.9])
+    u = (angle * d / np.linalg.norm(d)).reshape(1, 3)
+    q = exp_map_many(u)
+    np.testing.assert_allclose(log_map_many(q), u, rtol=1e-12, atol=1e-18)
+    np.testing.assert_allclose(log_map_many(-q), u, rtol=1e-12, atol=1e-18)
