@@ -145,26 +145,32 @@ def quat_mul_many(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
-def log_map_many(q: np.ndarray) -> np.ndarray:
-    """Logarithm of many unit quaternions ``q`` (N, 4) → Lie-algebra elements (N, 3).
+@numba.njit(cache=True, inline="always")
+def log_map(q: np.ndarray, out: np.ndarray) -> None:
+    """Logarithm of a unit quaternion ``q`` (4,) to a Lie-algebra element ``out`` (3,).
 
     The inverse of :func:`exp_map` on rotations by at most π: ``q`` and ``−q`` give the
     same element (the sign with a non-negative scalar part is taken).
     """
+    w, x, y, z = q[0], q[1], q[2], q[3]
+    if w < 0.0:
+        w, x, y, z = -w, -x, -y, -z
+    s = math.sqrt(x * x + y * y + z * z)
+    if s < _SMALL:
+        # θ / sin(θ/2) = 2 / w (1 + s²/(6 w²)) + O(s⁴) with θ = 2 atan2(s, w)
+        f = 2.0 / w * (1.0 + s * s / (6.0 * w * w))
+    else:
+        f = 2.0 * math.atan2(s, w) / s
+    out[0] = f * x
+    out[1] = f * y
+    out[2] = f * z
+
+
+@numba.njit(cache=True)
+def log_map_many(q: np.ndarray) -> np.ndarray:
+    """:func:`log_map` of many unit quaternions ``q`` (N, 4) → Lie-algebra elements (N, 3)."""
     n = q.shape[0]
     out = np.empty((n, 3))
     for i in range(n):
-        w, x, y, z = q[i, 0], q[i, 1], q[i, 2], q[i, 3]
-        if w < 0.0:
-            w, x, y, z = -w, -x, -y, -z
-        s = math.sqrt(x * x + y * y + z * z)
-        if s < _SMALL:
-            # θ / sin(θ/2) = 2 / w (1 + s²/(6 w²)) + O(s⁴) with θ = 2 atan2(s, w)
-            f = 2.0 / w * (1.0 + s * s / (6.0 * w * w))
-        else:
-            f = 2.0 * math.atan2(s, w) / s
-        out[i, 0] = f * x
-        out[i, 1] = f * y
-        out[i, 2] = f * z
+        log_map(q[i], out[i])
     return out

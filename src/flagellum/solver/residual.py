@@ -38,7 +38,7 @@ import numpy as np
 from flagellum.forces import ExternalForce, StericRepulsion
 from flagellum.hydro.base import mobility_takes_out
 from flagellum.rod.kirchhoff import RodParameters, place_segments, segment_forces
-from flagellum.rotations import dexp_inv, exp_map, log_map_many, quat_mul_many
+from flagellum.rotations import dexp_inv, exp_map, log_map, quat_mul
 
 BDF3_MAX_GROWTH = 1.5
 """The largest step ratio ``h/h'`` :meth:`StepResidual.prepare_step` takes as BDF3 (the
@@ -111,16 +111,23 @@ def _fold_bdf3_history(previous_positions, earlier_positions, increments, previo
     ``older = r' + (a₃/a₂) r''`` and ``folded = u − (a₃/a₂) σ`` with
     ``σ = log(exp(−u') exp(−u))``, for (N, 3) arrays; ``ratio`` is ``a₃/a₂``."""
     n = increments.shape[0]
-    p = np.empty((1, 4))
-    q = np.empty((1, 4))
+    back = np.empty(3)
+    p = np.empty(4)
+    q = np.empty(4)
+    pq = np.empty(4)
+    sigma = np.empty(3)
     for i in range(n):
         for k in range(3):
             older[i, k] = previous_positions[i, k] + ratio * earlier_positions[i, k]
-        exp_map(-previous_increments[i], p[0])
-        exp_map(-increments[i], q[0])
-        sigma = log_map_many(quat_mul_many(p, q))
+            back[k] = -previous_increments[i, k]
+        exp_map(back, p)
         for k in range(3):
-            folded[i, k] = increments[i, k] - ratio * sigma[0, k]
+            back[k] = -increments[i, k]
+        exp_map(back, q)
+        quat_mul(p, q, pq)
+        log_map(pq, sigma)
+        for k in range(3):
+            folded[i, k] = increments[i, k] - ratio * sigma[k]
 
 
 @numba.njit(cache=True)
