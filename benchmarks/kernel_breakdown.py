@@ -9,8 +9,9 @@ z = 1.5 L for the wall), the minimum over samples of many compiled calls of:
 * the free-space RPY assembly alone, and the assembly above a wall (issue 11's
   criterion: the wall kernel within 2× the free one);
 * the dense (6N, 6N) product alone;
-* the application of the inverse Jacobian: LAPACK ``getrs`` with stored LU factors,
-  alone and with 8 and 40 Broyden corrections.
+* the application of the inverse Jacobian: LAPACK ``dgetrs`` with stored LU factors,
+  alone and with 8 and 40 Broyden corrections, and ``sgetrs`` with single-precision
+  factors alone.
 
 Every time is printed in µs and as a multiple of the floor; ``--output`` writes JSON.
 """
@@ -47,9 +48,9 @@ def _product(matrix, v, out, repeats):
 
 
 @numba.njit(cache=True)
-def _inverse(lu, pivots, corr_a, corr_b, count, v, out, repeats):
+def _inverse(lu_single, lu_double, pivots, corr_a, corr_b, count, v, out, repeats):
     for _ in range(repeats):
-        apply_inverse(lu, pivots, corr_a, corr_b, count, v, out)
+        apply_inverse(lu_single, lu_double, pivots, corr_a, corr_b, count, v, out)
 
 
 def _best(run, repeats: int = 300, samples: int = 9) -> float:
@@ -83,12 +84,19 @@ def breakdown(segments: int) -> dict:
     jac = np.asfortranarray(np.eye(6 * n) + 0.01 * rng.standard_normal((6 * n, 6 * n)))
     lu, piv = scipy.linalg.lu_factor(jac, overwrite_a=False, check_finite=False)
     lu = np.asfortranarray(lu)
+    lu_single = np.asfortranarray(scipy.linalg.lapack.sgetrf(jac.astype(np.float32))[0])
     pivots = (piv + 1).astype(np.int32)
     corr_a = rng.standard_normal((100, 6 * n))
     corr_b = rng.standard_normal((100, 6 * n))
+    none_single = np.empty((0, 0), dtype=np.float32, order="F")
+    none_double = np.empty((0, 0), order="F")
     for count in (0, 8, 40):
         times[f"inverse_{count}_corrections"] = _best(
-            lambda k, c=count: _inverse(lu, pivots, corr_a, corr_b, c, v, out, k))
+            lambda k, c=count: _inverse(none_single, lu, pivots, corr_a, corr_b, c, v, out, k))
+    # the single-precision factors (what InverseJacobian.factorise keeps when accurate);
+    # sgetrf's pivots may differ from dgetrf's, which does not change the cost
+    times["inverse_0_corrections_single"] = _best(
+        lambda k: _inverse(lu_single, none_double, pivots, corr_a, corr_b, 0, v, out, k))
     return times
 
 

@@ -42,6 +42,13 @@ class RodState:
         Size of the last (sub-)step; 0 before the first (the next is then backward Euler).
     previous_step : float
         Size of the (sub-)step before that; 0 if none.
+    earlier_increments : ndarray, shape (N, 3), optional
+        Increments of the (sub-)step before the previous one (None: not known; the next
+        step's predictor is then linear).
+    earlier_constraint_forces : ndarray, shape (N - 1, 3), optional
+        Joint forces of the (sub-)step before the previous one (None: not known).
+    earlier_step : float
+        Size of the (sub-)step before the previous one; 0 if none.
     """
 
     time: float
@@ -56,6 +63,9 @@ class RodState:
     previous_constraint_forces: np.ndarray
     last_step: float = 0.0
     previous_step: float = 0.0
+    earlier_increments: np.ndarray | None = None
+    earlier_constraint_forces: np.ndarray | None = None
+    earlier_step: float = 0.0
 
     ARRAYS = (
         "positions",
@@ -67,6 +77,8 @@ class RodState:
         "constraint_forces",
         "previous_constraint_forces",
     )
+    #: arrays that may be None (a state from before they existed, or with too short a past)
+    OPTIONAL_ARRAYS = ("earlier_increments", "earlier_constraint_forces")
 
     @classmethod
     def at_rest(cls, positions: np.ndarray, quaternions: np.ndarray) -> RodState:

@@ -1,10 +1,11 @@
-"""LAPACK's ``dgetrs`` callable from compiled (numba) code, with numba's cache still working.
+"""LAPACK's ``dgetrs`` and ``sgetrs`` callable from compiled (numba) code, with numba's
+cache still working.
 
-The address of scipy's ``dgetrs`` (``scipy.linalg.cython_lapack``, the library
-``scipy.linalg.lapack`` wraps) is registered with LLVM under a fixed symbol name, and
-the compiled code refers to the name, not to the address, so it can be cached across
-processes. Calling the same routine as :func:`scipy.linalg.lapack.dgetrs` makes the
-compiled Broyden iteration bitwise identical to the Python one.
+The addresses of scipy's ``dgetrs`` and ``sgetrs`` (``scipy.linalg.cython_lapack``, the
+library ``scipy.linalg.lapack`` wraps) are registered with LLVM under fixed symbol names,
+and the compiled code refers to the names, not to the addresses, so it can be cached
+across processes. Calling the same routines as :func:`scipy.linalg.lapack.dgetrs` makes
+the compiled Broyden iteration bitwise identical to the Python one.
 """
 
 from __future__ import annotations
@@ -17,9 +18,10 @@ from llvmlite import binding
 from numba import types
 from scipy.linalg import cython_lapack
 
-__all__ = ["getrs"]
+__all__ = ["getrs", "getrs_single"]
 
 _SYMBOL = "flagellum_scipy_dgetrs"
+_SYMBOL_SINGLE = "flagellum_scipy_sgetrs"
 
 
 def _address(name: str) -> int:
@@ -34,12 +36,18 @@ def _address(name: str) -> int:
 
 
 binding.add_symbol(_SYMBOL, _address("dgetrs"))
+binding.add_symbol(_SYMBOL_SINGLE, _address("sgetrs"))
 
 _int_p = types.CPointer(types.int32)
 _dgetrs = types.ExternalFunction(
     _SYMBOL,
     types.void(types.CPointer(types.uint8), _int_p, _int_p, types.CPointer(types.float64),
                _int_p, _int_p, types.CPointer(types.float64), _int_p, _int_p),
+)
+_sgetrs = types.ExternalFunction(
+    _SYMBOL_SINGLE,
+    types.void(types.CPointer(types.uint8), _int_p, _int_p, types.CPointer(types.float32),
+               _int_p, _int_p, types.CPointer(types.float32), _int_p, _int_p),
 )
 
 
@@ -70,4 +78,41 @@ def getrs(lu: np.ndarray, pivots: np.ndarray, b: np.ndarray) -> int:
     ints[2] = 0  # info
     _dgetrs(trans.ctypes, ints[0:1].ctypes, ints[1:2].ctypes, lu.ctypes, ints[0:1].ctypes,
             pivots.ctypes, b.ctypes, ints[0:1].ctypes, ints[2:3].ctypes)
+    return ints[2]
+
+
+@numba.njit(cache=True)
+def getrs_single(lu: np.ndarray, pivots: np.ndarray, b: np.ndarray) -> int:
+    """Solve ``J x = b`` in place from single-precision ``getrf`` factors (``sgetrs``).
+
+    The right-hand side is rounded to float32, solved, and written back as float64.
+
+    Parameters
+    ----------
+    lu : ndarray, shape (n, n), float32, Fortran order
+        LU factors of ``J`` (LAPACK ``sgetrf``).
+    pivots : ndarray, shape (n,), int32
+        The row interchanges, **1-based**.
+    b : ndarray, shape (n,), float64, contiguous
+        Right-hand side, overwritten with ``x``.
+
+    Returns
+    -------
+    int
+        LAPACK's ``info`` (0 on success).
+    """
+    n = b.shape[0]
+    x = np.empty(n, dtype=np.float32)
+    for i in range(n):
+        x[i] = b[i]
+    trans = np.empty(1, dtype=np.uint8)
+    trans[0] = 78  # "N"
+    ints = np.empty(3, dtype=np.int32)
+    ints[0] = n  # n, lda, ldb
+    ints[1] = 1  # nrhs
+    ints[2] = 0  # info
+    _sgetrs(trans.ctypes, ints[0:1].ctypes, ints[1:2].ctypes, lu.ctypes, ints[0:1].ctypes,
+            pivots.ctypes, x.ctypes, ints[0:1].ctypes, ints[2:3].ctypes)
+    for i in range(n):
+        b[i] = x[i]
     return ints[2]

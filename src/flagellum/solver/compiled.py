@@ -13,7 +13,7 @@ iterations, for the combinations the package ships:
 
 Anything else (a new hydrodynamic model, a new external force) takes the Python path,
 which is the reference of this one. In free space (RPY) the two give bitwise the same
-iterates (the same kernels, the same BLAS product, the same LAPACK ``getrs``); above a
+iterates (the same kernels, the same BLAS product, the same LAPACK ``sgetrs`` or ``dgetrs``); above a
 wall they agree to rounding (the image terms compiled inside this kernel differ from the
 standalone ones by an ulp), and for RFT too (the O(N) product sums in another order than
 the dense one).
@@ -141,7 +141,7 @@ def _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_leng
 def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h, mu,
              rft_spacing, rft_length, steric_radius, steric_strength, old_q, old_pos,
              older_pos, old_inc, active, coeffs, quaternions, frames, positions, force_torque,
-             matrix, velocities, lu, pivots, corr_a, corr_b, count, f_out):
+             matrix, velocities, lu_single, lu_double, pivots, corr_a, corr_b, count, f_out):
     """Bad Broyden on the step residual, every iteration compiled.
 
     The iteration of :func:`flagellum.solver.broyden.bad_broyden`, operation for operation.
@@ -167,7 +167,7 @@ def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h,
         f_out[:] = f
         return CONVERGED, 0, count
     limit = 1e8 * max(fmax, 1.0)
-    apply_inverse(lu, pivots, corr_a, corr_b, count, f, g)
+    apply_inverse(lu_single, lu_double, pivots, corr_a, corr_b, count, f, g)
     for i in range(size):
         dx[i] = -g[i]
     for it in range(1, max_iterations + 1):
@@ -193,7 +193,7 @@ def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h,
         if denom == 0.0:
             f_out[:] = f_new
             return 4, it, count
-        apply_inverse(lu, pivots, corr_a, corr_b, count, f_new, g)
+        apply_inverse(lu_single, lu_double, pivots, corr_a, corr_b, count, f_new, g)
         if count >= capacity:
             for i in range(size):
                 dx[i] = -g[i]
@@ -215,7 +215,7 @@ def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h,
 def _repeat_iteration(repeats, x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing,
                       rft_length, steric_radius, steric_strength, old_q, old_pos, older_pos,
                       old_inc, active, coeffs, quaternions, frames, positions, force_torque,
-                      matrix, velocities, lu, pivots, corr_a, corr_b, count) -> None:
+                      matrix, velocities, lu_single, lu_double, pivots, corr_a, corr_b, count) -> None:
     """``repeats`` times one residual and one inverse application (for the benchmark)."""
     size = x.shape[0]
     f = np.empty(size)
@@ -224,7 +224,7 @@ def _repeat_iteration(repeats, x, rod, hydro_model, wall, authors, a_h, mu, rft_
         _residual(x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing, rft_length,
                   steric_radius, steric_strength, old_q, old_pos, older_pos, old_inc, active,
                   coeffs, quaternions, frames, positions, force_torque, matrix, velocities, f)
-        apply_inverse(lu, pivots, corr_a, corr_b, count, f, g)
+        apply_inverse(lu_single, lu_double, pivots, corr_a, corr_b, count, f, g)
 
 
 class CompiledBroyden:
@@ -300,7 +300,7 @@ class CompiledBroyden:
         x = np.array(guess, dtype=float)
         f = np.empty_like(x)
         code, iterations, count = _broyden(
-            x, tolerance, max_iterations, *self._arguments(), inverse.lu, inverse.lapack_pivots,
+            x, tolerance, max_iterations, *self._arguments(), *inverse.factors, inverse.lapack_pivots,
             inverse.a, inverse.b, inverse.count, f)
         inverse.count = int(count)
         if code == CONVERGED:
@@ -313,6 +313,6 @@ class CompiledBroyden:
 
     def time_iterations(self, x: np.ndarray, inverse: InverseJacobian, repeats: int) -> None:
         """Run ``repeats`` residual evaluations and inverse applications at ``x`` (benchmark)."""
-        _repeat_iteration(repeats, np.array(x, dtype=float), *self._arguments(), inverse.lu,
+        _repeat_iteration(repeats, np.array(x, dtype=float), *self._arguments(), *inverse.factors,
                           inverse.lapack_pivots, inverse.a, inverse.b, inverse.count)
 

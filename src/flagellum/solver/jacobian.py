@@ -18,8 +18,9 @@ The constraint-force columns are computed exactly (the residual is linear in
 each ``u_i`` moves, plus the restoring part of the steric repulsion between
 segments in contact (:class:`~flagellum.forces.StericRepulsion`, see
 :func:`_steric_pairs`; other external forces are left out). The matrix is
-LU-factorised once; Broyden's rank-one corrections are kept as vectors on top of the
-factorisation (:class:`InverseJacobian`), so each
+LU-factorised once, in single precision where a probe solve shows that to be accurate
+to :data:`SINGLE_PRECISION_LIMIT` (else in double); Broyden's rank-one corrections are
+kept as vectors on top of the factorisation (:class:`InverseJacobian`), so each
 iteration costs one triangular solve pair and ``O(k n)`` for ``k`` corrections.
 Where Broyden stops depends only on the residual and the tolerance, never on
 this approximation.
@@ -41,7 +42,7 @@ from flagellum.rotations import (
     quat_mul,
     rotation_matrix,
 )
-from flagellum.solver._lapack import getrs
+from flagellum.solver._lapack import getrs, getrs_single
 from flagellum.solver.residual import StepResidual
 
 
@@ -463,14 +464,17 @@ def _add_memory(a: np.ndarray, b: np.ndarray, k: int, v: np.ndarray, out: np.nda
 
 
 @numba.njit(cache=True)
-def apply_inverse(lu: np.ndarray, pivots: np.ndarray, corr_a: np.ndarray, corr_b: np.ndarray,
-                  count: int, v: np.ndarray, out: np.ndarray) -> None:
+def apply_inverse(lu_single: np.ndarray, lu_double: np.ndarray, pivots: np.ndarray,
+                  corr_a: np.ndarray, corr_b: np.ndarray, count: int, v: np.ndarray,
+                  out: np.ndarray) -> None:
     """``out = H v`` with ``H = J₀⁻¹ + Σ_m a_m b_mᵀ`` (the first ``count`` corrections).
 
     Parameters
     ----------
-    lu : ndarray, shape (n, n), Fortran order
-        LU factors of ``J₀``.
+    lu_single : ndarray, shape (n, n) or (0, 0), float32, Fortran order
+        Single-precision LU factors of ``J₀`` (used when ``lu_double`` is empty).
+    lu_double : ndarray, shape (n, n) or (0, 0), float64, Fortran order
+        Double-precision LU factors of ``J₀`` (:attr:`InverseJacobian.factors`).
     pivots : ndarray, shape (n,), int32
         LAPACK's 1-based pivots (:attr:`InverseJacobian.lapack_pivots`).
     corr_a, corr_b : ndarray, shape (capacity, n)
@@ -483,9 +487,30 @@ def apply_inverse(lu: np.ndarray, pivots: np.ndarray, corr_a: np.ndarray, corr_b
         ``H v`` (must not alias ``v``).
     """
     out[:] = v
-    getrs(lu, pivots, out)
+    if lu_double.shape[0] > 0:
+        getrs(lu_double, pivots, out)
+    else:
+        getrs_single(lu_single, pivots, out)
     if count:
         _add_memory(corr_a, corr_b, count, v, out)
+
+
+#: Largest relative error ``max|x̂ − x| / max|x|`` of the probe solve with which the single-
+#: precision factors are kept (:meth:`InverseJacobian.factorise`). The approximate Jacobian
+#: is itself some per cent from the true one (the frozen mobility), and Broyden corrects
+#: whatever is left; at N = 50 the probe error is 0.05-0.7 %.
+SINGLE_PRECISION_LIMIT = 1e-2
+
+_EMPTY_SINGLE = np.empty((0, 0), dtype=np.float32, order="F")
+_EMPTY_DOUBLE = np.empty((0, 0), dtype=np.float64, order="F")
+_PROBES: dict[int, np.ndarray] = {}
+
+
+def _probe(size: int) -> np.ndarray:
+    """A fixed pseudo-random vector (size,) of unit entries' scale, the same every call."""
+    if size not in _PROBES:
+        _PROBES[size] = np.random.default_rng(20261216).standard_normal(size)
+    return _PROBES[size]
 
 
 class InverseJacobian:
@@ -493,8 +518,9 @@ class InverseJacobian:
 
     Parameters
     ----------
-    lu : ndarray, shape (n, n)
-        LU factors of ``J₀`` (LAPACK ``getrf`` layout, Fortran order).
+    lu : ndarray, shape (n, n), float32 or float64
+        LU factors of ``J₀`` (LAPACK ``getrf`` layout, Fortran order); their precision is
+        the precision of the triangular solves.
     pivots : ndarray, shape (n,)
         Pivot indices of ``getrf``.
     step : float
@@ -505,24 +531,51 @@ class InverseJacobian:
 
     def __init__(self, lu: np.ndarray, pivots: np.ndarray, step: float,
                  capacity: int = 100) -> None:
-        self.lu = lu
+        if lu.dtype not in (np.float32, np.float64):
+            raise TypeError(f"LU factors must be float32 or float64, not {lu.dtype}")
+        self.lu = np.asfortranarray(lu)
         self.pivots = pivots
         #: LAPACK's 1-based pivots (int32), for the compiled ``getrs``
         self.lapack_pivots = (np.asarray(pivots) + 1).astype(np.int32)
+        single = self.lu.dtype == np.float32
+        #: ``(single, double)`` factors for :func:`apply_inverse` (the other one empty)
+        self.factors = (self.lu, _EMPTY_DOUBLE) if single else (_EMPTY_SINGLE, self.lu)
         self.step = float(step)
         n = lu.shape[0]
         self.a = np.empty((capacity, n))
         self.b = np.empty((capacity, n))
         self.count = 0
 
+    @property
+    def precision(self) -> str:
+        """``"single"`` or ``"double"``: the precision of the LU factors."""
+        return "single" if self.lu.dtype == np.float32 else "double"
+
     @classmethod
     def factorise(cls, jacobian: np.ndarray, step: float, capacity: int = 100,
                   overwrite: bool = False) -> InverseJacobian:
         """LU-factorise ``jacobian`` (raises ``numpy.linalg.LinAlgError`` if singular).
 
-        With ``overwrite``, a Fortran-ordered ``jacobian`` is factorised in place (no copy).
+        The factorisation is tried in single precision first (LAPACK ``sgetrf``, about
+        2/3 of ``dgetrf``'s time at n = 300, and ``sgetrs`` then a third faster than
+        ``dgetrs``): the factors are kept when a probe solve ``J x = J p`` recovers the
+        fixed vector ``p`` to :data:`SINGLE_PRECISION_LIMIT`, and the matrix is factorised
+        in double precision otherwise. The factors only start Broyden's iteration, whose
+        converged step depends on the residual and the tolerance alone.
+
+        With ``overwrite``, a Fortran-ordered ``jacobian`` may be factorised in place (no
+        copy) when the double-precision factorisation is needed.
         """
-        lu, piv, info = lapack.dgetrf(np.asfortranarray(jacobian), overwrite_a=overwrite)
+        jac = np.asfortranarray(jacobian, dtype=float)
+        probe = _probe(jac.shape[0])
+        rhs = jac @ probe
+        lu, piv, info = lapack.sgetrf(jac.astype(np.float32, order="F"), overwrite_a=True)
+        if info == 0 and np.all(np.isfinite(lu)):
+            solved = lapack.sgetrs(lu, piv, rhs.astype(np.float32))[0]
+            error = np.max(np.abs(solved - probe)) / np.max(np.abs(probe))
+            if error <= SINGLE_PRECISION_LIMIT:
+                return cls(lu, piv, step, capacity)
+        lu, piv, info = lapack.dgetrf(jac, overwrite_a=overwrite)
         if info != 0:
             raise np.linalg.LinAlgError(f"approximate Jacobian is singular (getrf info {info})")
         return cls(lu, piv, step, capacity)
@@ -534,7 +587,7 @@ class InverseJacobian:
 
     def apply(self, v: np.ndarray, out: np.ndarray) -> None:
         """``out = H v`` for ``v`` of shape (n,) (the compiled solver's own kernel)."""
-        apply_inverse(self.lu, self.lapack_pivots, self.a, self.b, self.count,
+        apply_inverse(*self.factors, self.lapack_pivots, self.a, self.b, self.count,
                       np.ascontiguousarray(v, dtype=float), out)
 
     def add(self, a: np.ndarray, b: np.ndarray) -> None:
@@ -556,6 +609,8 @@ class InverseJacobian:
     def from_arrays(cls, arrays: dict[str, np.ndarray], step: float,
                     capacity: int = 100) -> InverseJacobian:
         """Inverse of :meth:`arrays`."""
+        # the factors' dtype is the precision they were computed in (float64 in checkpoints
+        # written before single-precision factors): kept, so a resumed run goes on exactly
         inv = cls(np.asfortranarray(arrays["lu"]), np.asarray(arrays["pivots"], dtype=np.int32),
                   step, capacity)
         k = arrays["corrections_a"].shape[0]

@@ -2,7 +2,10 @@
 
 The Kirchhoff rod's state (:class:`~flagellum.state.RodState`) is written in the layout
 of every earlier version (its arrays over dimensions ``n``, ``joint``, ``three``,
-``four``). Another rod model's state is any dataclass with the scalar fields ``time``,
+``four``), with the predictor's third point where the state has it
+(``earlier_increments``, ``earlier_constraint_forces`` and the attribute
+``earlier_step``; a checkpoint without them resumes with the linear predictor for its
+first steps). Another rod model's state is any dataclass with the scalar fields ``time``,
 ``step``, ``last_step``, ``previous_step``, the rest arrays whose first axis is the
 segments (N) or the joints (N − 1), and a class attribute ``CHECKPOINT_MODEL`` naming
 it: its checkpoint carries the attribute ``state_model`` (the name) and every array
@@ -71,14 +74,18 @@ def write_checkpoint_group(f, cp: Checkpoint) -> None:
     g.attrs["step"] = int(s.step)
     g.attrs["last_step"] = float(s.last_step)
     g.attrs["previous_step"] = float(s.previous_step)
+    if isinstance(s, RodState):
+        g.attrs["earlier_step"] = float(s.earlier_step)
     g.attrs["frames"] = int(cp.frames)
     g.attrs["jacobian_stale"] = int(cp.stale)
     g.attrs["unconverged_since_frame"] = int(cp.unconverged_since_frame)
     n = s.positions.shape[0]
     if isinstance(s, RodState):  # the layout of every earlier version
         g.dimensions = {"n": n, "joint": n - 1, "three": 3, "four": 4, "unknown": 6 * n}
-        for name in RodState.ARRAYS:
+        for name in RodState.ARRAYS + RodState.OPTIONAL_ARRAYS:
             arr = getattr(s, name)
+            if arr is None:
+                continue
             dims = ("joint", "three") if arr.shape[0] == n - 1 else (
                 ("n", "four") if arr.shape[1] == 4 else ("n", "three"))
             g.create_variable(name, dims, data=arr)
@@ -142,7 +149,11 @@ def _read_state(g, state_class: type | None) -> Any:
                            f"{name(wanted)}")
     if model is None:
         arrays = {name: np.array(g[name][:]) for name in RodState.ARRAYS}
-        return RodState(**scalars, **arrays)
+        # the predictor's third point, absent from checkpoints written before it existed
+        arrays.update({name: np.array(g[name][:]) for name in RodState.OPTIONAL_ARRAYS
+                       if name in g.variables})
+        earlier = float(g.attrs["earlier_step"]) if "earlier_step" in g.attrs else 0.0
+        return RodState(**scalars, **arrays, earlier_step=earlier)
     return state_class(**scalars, **{name: np.array(g[name][:])
                                      for name in _array_fields(state_class)})
 

@@ -18,8 +18,10 @@ FORMAT_VERSION = 2
 CHECKPOINT_FILE = "checkpoint.nc"
 #: glob pattern of a run folder's chunk files (``frames-000000.nc``, …)
 CHUNK_GLOB = "frames-*.nc"
-#: bytes of frame data per chunk file (sets K, the frames per chunk)
-CHUNK_BYTES = 2**20
+#: bytes of frame data per chunk file (sets K, the frames per chunk). Each NetCDF-4 file
+#: costs about 15 ms to create whatever it holds (h5netcdf's dimensions and attributes;
+#: 1,500 frames at N = 50 take 21 ms): 4 MiB keeps a 100-beat run to a few files
+CHUNK_BYTES = 4 * 2**20
 #: most frames per chunk file (for tiny filaments)
 MAX_CHUNK_FRAMES = 65536
 #: per-frame variables: name -> (dimensions after ``time``, dtype, attributes)

@@ -16,7 +16,7 @@ Every file is a complete NetCDF-4 file written under a temporary name and rename
 its own (:mod:`flagellum.store.atomic`), so no file of the folder is ever seen half
 written, whatever instant a SIGKILL lands at. A commit writes the open chunk (at most
 ``K`` frames) and then the checkpoint: its cost, and the memory the writer holds, depend
-on ``K`` (about 1 MiB of frames), not on the length of the run. The checkpoint's
+on ``K`` (about 4 MiB of frames), not on the length of the run. The checkpoint's
 ``frames`` attribute is what was committed: a chunk may hold frames beyond it (written
 just before a kill), which the reader ignores and a resumed run recomputes.
 
