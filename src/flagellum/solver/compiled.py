@@ -13,8 +13,8 @@ iterations, for the combinations the package ships:
 
 Anything else (a new hydrodynamic model, a new external force) takes the Python path,
 which is the reference of this one. In free space (RPY) the two give bitwise the same
-iterates (the same kernels, the same BLAS product, the same LAPACK ``sgetrs`` or ``dgetrs``); above a
-wall they agree to rounding (the image terms compiled inside this kernel differ from the
+iterates (the same kernels, the same BLAS product, the same LAPACK ``sgetrs`` or
+``dgetrs``); above a wall they agree to rounding (the image terms compiled inside this kernel differ from the
 standalone ones by an ulp), and for RFT too (the O(N) product sums in another order than
 the dense one).
 
@@ -215,7 +215,8 @@ def _broyden(x, tolerance, max_iterations, rod, hydro_model, wall, authors, a_h,
 def _repeat_iteration(repeats, x, rod, hydro_model, wall, authors, a_h, mu, rft_spacing,
                       rft_length, steric_radius, steric_strength, old_q, old_pos, older_pos,
                       old_inc, active, coeffs, quaternions, frames, positions, force_torque,
-                      matrix, velocities, lu_single, lu_double, pivots, corr_a, corr_b, count) -> None:
+                      matrix, velocities, lu_single, lu_double, pivots, corr_a, corr_b,
+                      count) -> None:
     """``repeats`` times one residual and one inverse application (for the benchmark)."""
     size = x.shape[0]
     f = np.empty(size)
@@ -300,8 +301,8 @@ class CompiledBroyden:
         x = np.array(guess, dtype=float)
         f = np.empty_like(x)
         code, iterations, count = _broyden(
-            x, tolerance, max_iterations, *self._arguments(), *inverse.factors, inverse.lapack_pivots,
-            inverse.a, inverse.b, inverse.count, f)
+            x, tolerance, max_iterations, *self._arguments(), *inverse.factors,
+            inverse.lapack_pivots, inverse.a, inverse.b, inverse.count, f)
         inverse.count = int(count)
         if code == CONVERGED:
             return BroydenResult(x, f, int(iterations), True, "converged")
