@@ -14,9 +14,9 @@ iterations, for the combinations the package ships:
 Anything else (a new hydrodynamic model, a new external force) takes the Python path,
 which is the reference of this one. In free space (RPY) the two give bitwise the same
 iterates (the same kernels, the same BLAS product, the same LAPACK ``sgetrs`` or
-``dgetrs``); above a wall they agree to rounding (the image terms compiled inside this kernel differ from the
-standalone ones by an ulp), and for RFT too (the O(N) product sums in another order than
-the dense one).
+``dgetrs``); above a wall they agree to rounding (the image terms compiled inside this
+kernel differ from the standalone ones by an ulp), and for RFT too (the O(N) product sums
+in another order than the dense one).
 
 :class:`CompiledBroyden` is built by :meth:`CompiledBroyden.build` (``None`` when the
 models are not all built-in) and solves with an :class:`~flagellum.solver.jacobian.InverseJacobian`,
