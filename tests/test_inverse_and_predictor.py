@@ -162,3 +162,24 @@ def test_the_checkpoint_keeps_the_predictors_third_point(tmp_path):
         assert "earlier_increments" not in f["checkpoint"].variables
         back = read_checkpoint_group(f["checkpoint"]).state
     assert back.earlier_increments is None and back.earlier_step == 0.0
+
+
+def test_a_configured_residual_gives_the_same_jacobian_without_configuring_again():
+    """``configured=True`` (the stepper's refresh, which places the segments first to get
+    the mobility) changes nothing but the work; at a residual configured elsewhere it
+    would linearise about the wrong shape, which is why it is opt-in."""
+    from flagellum.solver.jacobian import approximate_jacobian
+
+    stepper, cfg = _stepper(8)
+    state = initial_state(cfg)
+    for _ in range(3):
+        state, _ = stepper.advance(state, state.time + cfg.time_step)
+    r = stepper.residual
+    r.prepare_step(state, cfg.time_step, stepper.driving.moments(state.time), stepper.order)
+    x = stepper._guess(state, r.coefficients)
+    mobility = stepper.hydrodynamics.mobility(state.positions, state.quaternions[:, :3])
+    r.configure(x)
+    once = approximate_jacobian(r, x, mobility, configured=True)
+    np.testing.assert_array_equal(once, approximate_jacobian(r, x, mobility))
+    r.configure(np.zeros_like(x))
+    assert np.abs(approximate_jacobian(r, x, mobility, configured=True) - once).max() > 0.0

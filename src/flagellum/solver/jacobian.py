@@ -365,7 +365,8 @@ def _configuration_columns(
 def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
                          mobility: np.ndarray, *, steric: bool = True,
                          exact_steric: bool = False,
-                         out: np.ndarray | None = None) -> np.ndarray:
+                         out: np.ndarray | None = None,
+                         configured: bool = False) -> np.ndarray:
     """Jacobian (6N, 6N) of ``residual`` at ``unknowns`` with the mobility frozen at ``mobility``.
 
     Parameters
@@ -387,6 +388,9 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
     out : ndarray, shape (6N, 6N), Fortran order, optional
         Where to write it (the stepper reuses one buffer: a fresh 720 KB array at N = 50
         costs its page faults, about as much as the configuration columns).
+    configured : bool
+        The residual is already configured at ``unknowns`` (its last ``configure`` was
+        there): skip doing it again.
 
     Returns
     -------
@@ -401,7 +405,8 @@ def approximate_jacobian(residual: StepResidual, unknowns: np.ndarray,
     else:
         raise ValueError(f"out must be a Fortran-ordered float64 array of shape ({size}, "
                          f"{size}); got {out.dtype} of shape {out.shape}")
-    residual.configure(x)
+    if not configured:
+        residual.configure(x)
     radius, strength = _steric_law(residual) if steric or exact_steric else (0.0, 0.0)
     pairs = _steric_pairs(residual.positions, radius, strength, exact_steric)
     velocities = mobility @ residual.force_torque.reshape(-1)

@@ -265,7 +265,8 @@ class Stepper(HalvingSteps):
             self._jacobian_matrix[:] = self._jacobian_mobility.mobility(j.positions, j.tangents)
         self._jacobian_matrix_f[:] = self._jacobian_matrix
         jac = approximate_jacobian(j, guess, self._jacobian_matrix_f,
-                                   steric=self.steric_jacobian, out=self._jacobian_buffer)
+                                   steric=self.steric_jacobian, out=self._jacobian_buffer,
+                                   configured=True)
         c = r.coefficients
         self.inverse = None  # its LU lived in the buffer the factorisation now overwrites
         self.inverse = InverseJacobian.factorise(jac, c.beta * c.step, overwrite=True)
