@@ -8,7 +8,14 @@ times as multiples of the N = 50 floor kernel (:func:`flagellum.bench.floor_kern
 timed in this process before and after the runs (the smaller of the two).
 
     python benchmarks/targets.py [--tensors swan-brady,authors] [--beats 100]
-                                 [--orders 3,2]
+                                 [--orders 3,2] [--repeats 1]
+
+``--repeats K`` times each workload K times (after the warm-up run) and keeps the run of
+least wall time, as the floor kernel keeps its least disturbed sample: on a shared
+machine single runs of the same workload scatter by 10-20 %, and the floor itself drifts
+by as much within minutes, so the floor is also timed just before every run, and the
+minimum and median of those run-by-run ratios are reported beside the ratios to the
+floor of the whole session (``*_beside_*``).
 
 ``--orders`` runs every workload with each ``[time] order`` given (default: the package's
 default only); ``2`` is the BDF2 at its 60 steps a beat with the driving at the start of
@@ -49,6 +56,8 @@ def main() -> int:
     p.add_argument("--tensors", default="swan-brady,authors")
     p.add_argument("--beats", type=float, default=100.0)
     p.add_argument("--orders", default="", help="[time] order values to run, e.g. 3,2")
+    p.add_argument("--repeats", type=int, default=1,
+                   help="timed runs of each workload; the one of least wall time is kept")
     args = p.parse_args()
     orders = [int(o) for o in args.orders.split(",") if o] or [None]
     beside = Path(sys.executable).with_name("flagellum")
@@ -68,15 +77,27 @@ def main() -> int:
         out = work / f"{name}_{tensors}_{order}.nc"
         cmd = [exe, "simulate", str(cfg), "-o", str(out), "-q", "--force"]
         subprocess.run(cmd, capture_output=True, check=True)  # warm numba's cache
-        r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        t0 = time.perf_counter()
-        done = subprocess.run(cmd, capture_output=True, text=True, check=True)
-        seconds = time.perf_counter() - t0
-        r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-        cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+        timings = []
+        for _ in range(max(1, args.repeats)):
+            with threadpool_limits(limits=1, user_api="blas"):
+                beside_floor = floor_kernel(50)  # the machine's speed drifts: time it here
+            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            t0 = time.perf_counter()
+            done = subprocess.run(cmd, capture_output=True, text=True, check=True)
+            seconds = time.perf_counter() - t0
+            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+            timings.append((seconds, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime),
+                            beside_floor))
+        ratios = sorted(t / (f * 1e-6) for t, _, f in timings)
+        seconds, cpu, _ = min(timings)
         record = {"workload": name, "tensors": tensors,
                   "order": order or DEFAULT_ORDER, "wall_s": round(seconds, 2),
-                  "cpu_s": round(cpu, 2), "load": round(os.getloadavg()[0], 2),
+                  "cpu_s": round(cpu, 2), "repeats": len(timings),
+                  "wall_s_all": [round(t, 2) for t, _, _ in timings],
+                  "floor_us_beside": [round(f, 2) for _, _, f in timings],
+                  "wall_floor_iterations_beside_min": round(ratios[0]),
+                  "wall_floor_iterations_beside_median": round(ratios[len(ratios) // 2]),
+                  "load": round(os.getloadavg()[0], 2),
                   "result": done.stderr.strip().splitlines()[-1]}
         records.append(record)
         print(json.dumps(record), flush=True)
