@@ -183,3 +183,28 @@ def test_a_configured_residual_gives_the_same_jacobian_without_configuring_again
     np.testing.assert_array_equal(once, approximate_jacobian(r, x, mobility))
     r.configure(np.zeros_like(x))
     assert np.abs(approximate_jacobian(r, x, mobility, configured=True) - once).max() > 0.0
+
+
+def test_a_large_jacobian_is_factorised_in_double_without_trying_single(monkeypatch):
+    """Above ``SINGLE_PRECISION_MAX_SIZE`` rows single precision is not even tried (at
+    N = 200 its probe fails most of the time, and each failed try is wasted work)."""
+    import flagellum.solver.jacobian as jacobian_module
+
+    tried = []
+    real = jacobian_module.lapack.sgetrf
+
+    class Spy:
+        def __getattr__(self, name):
+            return getattr(scipy.linalg.lapack, name)
+
+        @staticmethod
+        def sgetrf(*args, **kwargs):
+            tried.append(args[0].shape[0])
+            return real(*args, **kwargs)
+
+    monkeypatch.setattr(jacobian_module, "lapack", Spy())
+    small = InverseJacobian.factorise(_well_conditioned(60), 0.1)
+    size = jacobian_module.SINGLE_PRECISION_MAX_SIZE + 6
+    large = InverseJacobian.factorise(_well_conditioned(size), 0.1)
+    assert small.precision == "single" and large.precision == "double"
+    assert tried == [60]

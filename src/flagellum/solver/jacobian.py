@@ -506,6 +506,12 @@ def apply_inverse(lu_single: np.ndarray, lu_double: np.ndarray, pivots: np.ndarr
 #: whatever is left; at N = 50 the probe error is 0.05-0.7 %.
 SINGLE_PRECISION_LIMIT = 1e-2
 
+#: Largest Jacobian (rows) whose factorisation is tried in single precision. Above it the
+#: probe fails most of the time (N = 200, 1,200 rows: errors of 4-70 %), and a failed try
+#: costs a single-precision factorisation on top of the double one; at N = 50 and 100 it
+#: passes in 80-100 % of the refreshes (2026-12-16, the benchmark's cases).
+SINGLE_PRECISION_MAX_SIZE = 600
+
 _EMPTY_SINGLE = np.empty((0, 0), dtype=np.float32, order="F")
 _EMPTY_DOUBLE = np.empty((0, 0), dtype=np.float64, order="F")
 _PROBES: dict[int, np.ndarray] = {}
@@ -561,25 +567,27 @@ class InverseJacobian:
                   overwrite: bool = False) -> InverseJacobian:
         """LU-factorise ``jacobian`` (raises ``numpy.linalg.LinAlgError`` if singular).
 
-        The factorisation is tried in single precision first (LAPACK ``sgetrf``, about
-        2/3 of ``dgetrf``'s time at n = 300, and ``sgetrs`` then a third faster than
-        ``dgetrs``): the factors are kept when a probe solve ``J x = J p`` recovers the
-        fixed vector ``p`` to :data:`SINGLE_PRECISION_LIMIT`, and the matrix is factorised
-        in double precision otherwise. The factors only start Broyden's iteration, whose
-        converged step depends on the residual and the tolerance alone.
+        Up to :data:`SINGLE_PRECISION_MAX_SIZE` rows the factorisation is tried in single
+        precision first (LAPACK ``sgetrf``, about 2/3 of ``dgetrf``'s time at n = 300, and
+        ``sgetrs`` then a third faster than ``dgetrs``): the factors are kept when a probe
+        solve ``J x = J p`` recovers the fixed vector ``p`` to
+        :data:`SINGLE_PRECISION_LIMIT`, and the matrix is factorised in double precision
+        otherwise (and always above that size). The factors only start Broyden's
+        iteration, whose converged step depends on the residual and the tolerance alone.
 
         With ``overwrite``, a Fortran-ordered ``jacobian`` may be factorised in place (no
         copy) when the double-precision factorisation is needed.
         """
         jac = np.asfortranarray(jacobian, dtype=float)
-        probe = _probe(jac.shape[0])
-        rhs = jac @ probe
-        lu, piv, info = lapack.sgetrf(jac.astype(np.float32, order="F"), overwrite_a=True)
-        if info == 0 and np.all(np.isfinite(lu)):
-            solved = lapack.sgetrs(lu, piv, rhs.astype(np.float32))[0]
-            error = np.max(np.abs(solved - probe)) / np.max(np.abs(probe))
-            if error <= SINGLE_PRECISION_LIMIT:
-                return cls(lu, piv, step, capacity)
+        if jac.shape[0] <= SINGLE_PRECISION_MAX_SIZE:
+            probe = _probe(jac.shape[0])
+            rhs = jac @ probe
+            lu, piv, info = lapack.sgetrf(jac.astype(np.float32, order="F"), overwrite_a=True)
+            if info == 0 and np.all(np.isfinite(lu)):
+                solved = lapack.sgetrs(lu, piv, rhs.astype(np.float32))[0]
+                error = np.max(np.abs(solved - probe)) / np.max(np.abs(probe))
+                if error <= SINGLE_PRECISION_LIMIT:
+                    return cls(lu, piv, step, capacity)
         lu, piv, info = lapack.dgetrf(jac, overwrite_a=overwrite)
         if info != 0:
             raise np.linalg.LinAlgError(f"approximate Jacobian is singular (getrf info {info})")
