@@ -114,11 +114,16 @@ def test_method_key():
     assert config_from_dict(cfg.to_dict()) == cfg
 
 
-WALL_ROUNDING = pytest.mark.xfail(strict=True, reason=(
-    "rounding: every iteration count matches, but run by simulate (BLAS on one thread) the "
-    "wall file ends 2.0e-7 / 3.7e-6 away, and 6.2e-9 / 9.3e-8 with the same code on the "
-    "default BLAS threads (studies/rolling/oracle_agreement.py): the 1e-7 limit sits at the "
-    "level to which this iteration amplifies rounding (docs/rolling-artefact.md)"))
+#: Not strict: whether the wall file meets the 1e-7 limit depends on the machine's BLAS
+#: kernels. Every iteration count matches, but run by simulate (BLAS on one thread) the
+#: file ended 2.0e-7 / 3.7e-6 away on one development machine and 3.0e-8 / 3.5e-7 on
+#: another (OpenBLAS "SkylakeX" kernels, 2026-12-16), and 6.2e-9 / 9.3e-8 with the default
+#: BLAS threads (studies/rolling/oracle_agreement.py): the limit sits at the level to which
+#: this iteration amplifies rounding (docs/rolling-artefact.md).
+WALL_ROUNDING = pytest.mark.xfail(strict=False, reason=(
+    "rounding: every iteration count matches, but the wall file ends 2.0e-7 / 3.7e-6 away "
+    "on some machines' BLAS kernels (3.0e-8 / 3.5e-7 on others): the 1e-7 limit sits at "
+    "the level to which this iteration amplifies rounding (docs/rolling-artefact.md)"))
 
 
 @pytest.mark.slow
