@@ -5,7 +5,8 @@ driving (and the wall), 100 beat cycles, timed in a fresh process after one earl
 run (compiled code from numba's cache). Prints one JSON line a run: wall seconds,
 the child's CPU seconds, the load average (other jobs inflate wall times) and both
 times as multiples of the N = 50 floor kernel (:func:`flagellum.bench.floor_kernel`)
-timed in this process before and after the runs (the smaller of the two).
+timed in this process before and after the runs (the smallest of those and of the floors
+timed beside the runs, below).
 
     python benchmarks/targets.py [--tensors swan-brady,authors] [--beats 100]
                                  [--orders 3,2] [--repeats 1]
@@ -102,7 +103,8 @@ def main() -> int:
         records.append(record)
         print(json.dumps(record), flush=True)
     with threadpool_limits(limits=1, user_api="blas"):
-        floor = min(floor_before, floor_kernel(50))
+        floor = min(floor_before, floor_kernel(50),
+                    *(f for r in records for f in r["floor_us_beside"]))
     for record in records:
         record["floor_us"] = round(floor, 2)
         record["wall_floor_iterations"] = round(record["wall_s"] / (floor * 1e-6))
