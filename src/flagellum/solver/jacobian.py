@@ -19,7 +19,8 @@ each ``u_i`` moves, plus the restoring part of the steric repulsion between
 segments in contact (:class:`~flagellum.forces.StericRepulsion`, see
 :func:`_steric_pairs`; other external forces are left out). The matrix is
 LU-factorised once, in single precision where a probe solve shows that to be accurate
-to :data:`SINGLE_PRECISION_LIMIT` (else in double); Broyden's rank-one corrections are
+to :data:`SINGLE_PRECISION_LIMIT` and the system has at most
+:data:`SINGLE_PRECISION_MAX_SIZE` unknowns (else in double); Broyden's rank-one corrections are
 kept as vectors on top of the factorisation (:class:`InverseJacobian`), so each
 iteration costs one triangular solve pair and ``O(k n)`` for ``k`` corrections.
 Where Broyden stops depends only on the residual and the tolerance, never on
@@ -503,7 +504,9 @@ def apply_inverse(lu_single: np.ndarray, lu_double: np.ndarray, pivots: np.ndarr
 #: Largest relative error ``max|x̂ − x| / max|x|`` of the probe solve with which the single-
 #: precision factors are kept (:meth:`InverseJacobian.factorise`). The approximate Jacobian
 #: is itself some per cent from the true one (the frozen mobility), and Broyden corrects
-#: whatever is left; at N = 50 the probe error is 0.05-0.7 %.
+#: whatever is left. At N = 50 the probe error is 0.03-1.4 % (median 0.1-0.2 %), and the
+#: iteration counts are those of double-precision factors (S = 9, A = 15, k = 4π: the
+#: same 2,697 iterations in 400 steps).
 SINGLE_PRECISION_LIMIT = 1e-2
 
 #: Largest Jacobian (rows) whose factorisation is tried in single precision. Above it the
