@@ -9,7 +9,12 @@ timed in this process before and after the runs (the smallest of those and of th
 timed beside the runs, below).
 
     python benchmarks/targets.py [--tensors swan-brady,authors] [--beats 100]
-                                 [--orders 3,2] [--repeats 1]
+                                 [--orders 3,2] [--repeats 1] [--baseline SRC]
+
+``--baseline SRC`` also runs every workload with the package found in ``SRC`` (put first on
+``PYTHONPATH``; e.g. the ``src`` of ``git worktree add /tmp/old REV``), alternating with
+this one run by run, each after its own floor timing: before and after in the same
+minutes. Its records have ``"code": "baseline"``, the others ``"current"``.
 
 ``--repeats K`` times each workload K times (after the warm-up run) and keeps the run of
 least wall time, as the floor kernel keeps its least disturbed sample: on a shared
@@ -59,6 +64,8 @@ def main() -> int:
     p.add_argument("--orders", default="", help="[time] order values to run, e.g. 3,2")
     p.add_argument("--repeats", type=int, default=1,
                    help="timed runs of each workload; the one of least wall time is kept")
+    p.add_argument("--baseline", default=None,
+                   help="src folder of another version to time alternately (before/after)")
     args = p.parse_args()
     orders = [int(o) for o in args.orders.split(",") if o] or [None]
     beside = Path(sys.executable).with_name("flagellum")
@@ -77,31 +84,38 @@ def main() -> int:
                        f"[time]\nbeat_cycles = {args.beats}\n{scheme}")
         out = work / f"{name}_{tensors}_{order}.nc"
         cmd = [exe, "simulate", str(cfg), "-o", str(out), "-q", "--force"]
-        subprocess.run(cmd, capture_output=True, check=True)  # warm numba's cache
-        timings = []
+        codes = [("current", None)] + ([("baseline", args.baseline)] if args.baseline else [])
+        envs = {code: {**os.environ, "PYTHONPATH": src} if src else None for code, src in codes}
+        for code, _ in codes:
+            subprocess.run(cmd, capture_output=True, check=True, env=envs[code])  # warm caches
+        timings: dict[str, list] = {code: [] for code, _ in codes}
         for _ in range(max(1, args.repeats)):
-            with threadpool_limits(limits=1, user_api="blas"):
-                beside_floor = floor_kernel(50)  # the machine's speed drifts: time it here
-            r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
-            t0 = time.perf_counter()
-            done = subprocess.run(cmd, capture_output=True, text=True, check=True)
-            seconds = time.perf_counter() - t0
-            r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
-            timings.append((seconds, (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime),
-                            beside_floor))
-        ratios = sorted(t / (f * 1e-6) for t, _, f in timings)
-        seconds, cpu, _ = min(timings)
-        record = {"workload": name, "tensors": tensors,
-                  "order": order or DEFAULT_ORDER, "wall_s": round(seconds, 2),
-                  "cpu_s": round(cpu, 2), "repeats": len(timings),
-                  "wall_s_all": [round(t, 2) for t, _, _ in timings],
-                  "floor_us_beside": [round(f, 2) for _, _, f in timings],
-                  "wall_floor_iterations_beside_min": round(ratios[0]),
-                  "wall_floor_iterations_beside_median": round(ratios[len(ratios) // 2]),
-                  "load": round(os.getloadavg()[0], 2),
-                  "result": done.stderr.strip().splitlines()[-1]}
-        records.append(record)
-        print(json.dumps(record), flush=True)
+            for code, _ in reversed(codes):  # the baseline first, then this version
+                with threadpool_limits(limits=1, user_api="blas"):
+                    beside_floor = floor_kernel(50)  # the machine's speed drifts: time it here
+                r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                t0 = time.perf_counter()
+                done = subprocess.run(cmd, capture_output=True, text=True, check=True,
+                                      env=envs[code])
+                seconds = time.perf_counter() - t0
+                r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+                cpu = (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+                timings[code].append((seconds, cpu, beside_floor, done.stderr))
+        for code, _ in codes:
+            runs_of = timings[code]
+            ratios = sorted(t / (f * 1e-6) for t, _, f, _ in runs_of)
+            seconds, cpu, _, stderr = min(runs_of)
+            record = {"workload": name, "tensors": tensors, "code": code,
+                      "order": order or DEFAULT_ORDER, "wall_s": round(seconds, 2),
+                      "cpu_s": round(cpu, 2), "repeats": len(runs_of),
+                      "wall_s_all": [round(t, 2) for t, _, _, _ in runs_of],
+                      "floor_us_beside": [round(f, 2) for _, _, f, _ in runs_of],
+                      "wall_floor_iterations_beside_min": round(ratios[0]),
+                      "wall_floor_iterations_beside_median": round(ratios[len(ratios) // 2]),
+                      "load": round(os.getloadavg()[0], 2),
+                      "result": stderr.strip().splitlines()[-1]}
+            records.append(record)
+            print(json.dumps(record), flush=True)
     with threadpool_limits(limits=1, user_api="blas"):
         floor = min(floor_before, floor_kernel(50),
                     *(f for r in records for f in r["floor_us_beside"]))
