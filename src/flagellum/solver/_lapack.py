@@ -51,6 +51,19 @@ _sgetrs = types.ExternalFunction(
 )
 
 
+@numba.njit(cache=True, inline="always")
+def _getrs_arguments(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """``getrs``'s by-reference scalars: ``trans = "N"`` and ``(n = lda = ldb, nrhs = 1,
+    info = 0)``."""
+    trans = np.empty(1, dtype=np.uint8)
+    trans[0] = 78  # "N"
+    ints = np.empty(3, dtype=np.int32)
+    ints[0] = n
+    ints[1] = 1
+    ints[2] = 0
+    return trans, ints
+
+
 @numba.njit(cache=True)
 def getrs(lu: np.ndarray, pivots: np.ndarray, b: np.ndarray) -> int:
     """Solve ``J x = b`` in place from ``getrf``'s factors (LAPACK ``dgetrs``, one RHS).
@@ -70,12 +83,7 @@ def getrs(lu: np.ndarray, pivots: np.ndarray, b: np.ndarray) -> int:
     int
         LAPACK's ``info`` (0 on success).
     """
-    trans = np.empty(1, dtype=np.uint8)
-    trans[0] = 78  # "N"
-    ints = np.empty(3, dtype=np.int32)
-    ints[0] = b.shape[0]  # n, lda, ldb
-    ints[1] = 1  # nrhs
-    ints[2] = 0  # info
+    trans, ints = _getrs_arguments(b.shape[0])
     _dgetrs(trans.ctypes, ints[0:1].ctypes, ints[1:2].ctypes, lu.ctypes, ints[0:1].ctypes,
             pivots.ctypes, b.ctypes, ints[0:1].ctypes, ints[2:3].ctypes)
     return ints[2]
@@ -105,12 +113,7 @@ def getrs_single(lu: np.ndarray, pivots: np.ndarray, b: np.ndarray) -> int:
     x = np.empty(n, dtype=np.float32)
     for i in range(n):
         x[i] = b[i]
-    trans = np.empty(1, dtype=np.uint8)
-    trans[0] = 78  # "N"
-    ints = np.empty(3, dtype=np.int32)
-    ints[0] = n  # n, lda, ldb
-    ints[1] = 1  # nrhs
-    ints[2] = 0  # info
+    trans, ints = _getrs_arguments(n)
     _sgetrs(trans.ctypes, ints[0:1].ctypes, ints[1:2].ctypes, lu.ctypes, ints[0:1].ctypes,
             pivots.ctypes, x.ctypes, ints[0:1].ctypes, ints[2:3].ctypes)
     for i in range(n):
