@@ -91,24 +91,10 @@ def getrs(lu: np.ndarray, pivots: np.ndarray, b: np.ndarray) -> int:
 
 @numba.njit(cache=True)
 def getrs_single(lu: np.ndarray, pivots: np.ndarray, b: np.ndarray) -> int:
-    """Solve ``J x = b`` in place from single-precision ``getrf`` factors (``sgetrs``).
-
-    The right-hand side is rounded to float32, solved, and written back as float64.
-
-    Parameters
-    ----------
-    lu : ndarray, shape (n, n), float32, Fortran order
-        LU factors of ``J`` (LAPACK ``sgetrf``).
-    pivots : ndarray, shape (n,), int32
-        The row interchanges, **1-based**.
-    b : ndarray, shape (n,), float64, contiguous
-        Right-hand side, overwritten with ``x``.
-
-    Returns
-    -------
-    int
-        LAPACK's ``info`` (0 on success).
-    """
+    """:func:`getrs` from single-precision factors (LAPACK ``sgetrf``'s ``lu``, float32,
+    Fortran order, and its 1-based ``pivots``), by ``sgetrs``: the float64 right-hand side
+    ``b`` is rounded to float32, solved, and written back (float64) in place. Returns
+    LAPACK's ``info``."""
     n = b.shape[0]
     x = np.empty(n, dtype=np.float32)
     for i in range(n):
