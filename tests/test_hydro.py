@@ -659,3 +659,26 @@ def test_mobility_returns_fresh_arrays_or_fills_out(model, wall) -> None:
                 np.empty((30, 30), order="F")):
         with pytest.raises(ValueError, match="out must be"):
             hydro.mobility(p, t, out=bad)
+
+
+@pytest.mark.parametrize("model", [
+    RPY(0.01, 1.0), RPY(0.01, 1.0, wall=True), RPY(0.01, 1.0, tensors="authors"),
+    RPY(0.01, 1.0, wall=True, tensors="authors"), RFT(0.01, 1.0, 0.02, 1.0),
+    RFT(0.01, 1.0, 0.02, 1.0, wall=True)], ids=repr)
+def test_a_model_declares_symmetry_exactly_when_its_matrix_is_symmetric(model) -> None:
+    """The solver reads a model's C-ordered mobility as Fortran-ordered when the model says
+    it is symmetric (:func:`flagellum.hydro.base.mobility_is_symmetric`): the declaration
+    must match the matrix, bit for bit, on a bent chain above the wall."""
+    from flagellum.hydro.base import mobility_is_symmetric
+    from flagellum.solver.jacobian import SelfMobility
+
+    rng = np.random.default_rng(7)
+    pos = np.cumsum(rng.standard_normal((12, 3)) * 0.02, axis=0) + [0.0, 0.0, 0.5]
+    tangents = rng.standard_normal((12, 3))
+    tangents /= np.linalg.norm(tangents, axis=1)[:, None]
+    m = model.mobility(pos, tangents)
+    assert mobility_is_symmetric(model) == np.array_equal(m, m.T)
+    assert mobility_is_symmetric(model) == (not getattr(model, "tensors", "") == "authors")
+    local = SelfMobility(12, 0.01, 1.0)
+    assert mobility_is_symmetric(local)
+    assert np.array_equal(local.mobility(pos, tangents), local.mobility(pos, tangents).T)

@@ -21,7 +21,7 @@ from flagellum.hydro.rft import check_rft_status, fill_rft
 from flagellum.hydro.rpy import check_singular, fill_mobility
 from flagellum.hydro.rpy_apply import apply_free_space
 
-__all__ = ["RFT", "RPY", "Hydrodynamics", "make_hydrodynamics"]
+__all__ = ["RFT", "RPY", "Hydrodynamics", "make_hydrodynamics", "mobility_is_symmetric"]
 
 
 @runtime_checkable
@@ -50,6 +50,13 @@ class Hydrodynamics(Protocol):
         ...
 
 
+def mobility_is_symmetric(model) -> bool:
+    """Whether ``model`` declares its mobility matrix symmetric to the last bit (its
+    ``symmetric`` attribute; False when it has none): then the C-ordered matrix read in
+    Fortran order is the matrix itself, and the solver skips a transposing copy."""
+    return bool(getattr(model, "symmetric", False))
+
+
 def mobility_takes_out(model) -> bool:
     """Whether ``model.mobility`` has an ``out`` parameter (fills a caller's buffer)."""
     try:
@@ -74,6 +81,9 @@ def _output(out: np.ndarray | None, n: int) -> np.ndarray:
 
 class _MobilityModel:
     """The ``velocities`` convenience method shared by the models."""
+
+    #: the mobility matrix is symmetric bit for bit (:func:`mobility_is_symmetric`)
+    symmetric: bool = False
 
     def mobility(self, positions: np.ndarray, tangents: np.ndarray,
                  out: np.ndarray | None = None) -> np.ndarray:
@@ -135,6 +145,13 @@ class RPY(_MobilityModel):
         self._authors = _v.tensors_choice(tensors)
         self.tensors = tensors
         self._buffer: np.ndarray | None = None  # the matrix of apply() above a wall
+
+    @property
+    def symmetric(self) -> bool:
+        """True with the correct tensors: both blocks of a pair come from the same
+        coefficients, so ``M = Mᵀ`` bit for bit (``test_hydro``); the authors' couplings
+        are not symmetric."""
+        return not self._authors
 
     def mobility(self, positions: np.ndarray, tangents: np.ndarray | None = None,
                  out: np.ndarray | None = None) -> np.ndarray:
@@ -257,6 +274,10 @@ class RFT(_MobilityModel):
         self.spacing = _v.positive_scalar(spacing, "spacing", "length")
         self.length = _v.positive_scalar(length, "length", "length")
         self.wall = _v.wall_flag(wall)
+
+    #: block diagonal, each block ``(1/C_t − 1/C_n) t tᵀ + I/C_n`` and ``I/(8πμa³)``: the
+    #: products ``t_p t_q`` commute, so ``M = Mᵀ`` bit for bit
+    symmetric = True
 
     def mobility(self, positions: np.ndarray, tangents: np.ndarray,
                  out: np.ndarray | None = None) -> np.ndarray:

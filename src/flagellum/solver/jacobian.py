@@ -50,6 +50,9 @@ from flagellum.solver.residual import StepResidual
 class SelfMobility:
     """Isolated-sphere mobility: ``v = F / (6πμa)``, ``ω = T / (8πμa³)`` (block diagonal)."""
 
+    #: diagonal (:func:`flagellum.hydro.base.mobility_is_symmetric`)
+    symmetric = True
+
     def __init__(self, segments: int, radius: float, viscosity: float) -> None:
         diag = np.tile(
             np.r_[np.full(3, 1.0 / (6 * np.pi * viscosity * radius)),

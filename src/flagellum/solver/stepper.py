@@ -26,7 +26,7 @@ import numpy as np
 
 from flagellum.driving import Driving
 from flagellum.forces import ExternalForce, StericRepulsion
-from flagellum.hydro.base import RPY, mobility_takes_out
+from flagellum.hydro.base import mobility_is_symmetric, mobility_takes_out
 from flagellum.rod.kirchhoff import RodParameters
 from flagellum.solver.broyden import BroydenResult, bad_broyden
 from flagellum.solver.compiled import CompiledBroyden
@@ -237,13 +237,9 @@ class Stepper(HalvingSteps):
         self._jacobian_matrix_f = np.empty((size, size), order="F")
         self._jacobian_buffer = np.empty((size, size), order="F")
         self._mobility_takes_out = mobility_takes_out(self._jacobian_mobility)
-        # The RPY mobility with the correct tensors is symmetric to the last bit (both its
-        # pair blocks come from the same coefficients; test_hydro.py's
-        # test_free_space_symmetric_positive_definite and the wall's), so its C-ordered
-        # buffer read in Fortran order is the matrix itself, and the Jacobian needs no
-        # transposing copy (50 µs a refresh at N = 50). The authors' couplings are not.
-        self._mobility_symmetric = type(self._jacobian_mobility) is RPY \
-            and self._jacobian_mobility.tensors != "authors"
+        # a mobility symmetric to the last bit (the model says so) is its own Fortran-ordered
+        # copy: the Jacobian then needs no transposing copy (50 µs a refresh at N = 50)
+        self._mobility_symmetric = mobility_is_symmetric(self._jacobian_mobility)
         self.inverse: InverseJacobian | None = None
         self._stale = True
 
