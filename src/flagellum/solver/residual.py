@@ -249,8 +249,9 @@ class StepResidual:
             if (order == 3 and state.previous_step > 0.0
                     and step <= BDF3_MAX_GROWTH * state.last_step):
                 coefficients = _bdf3_coefficients(step, state.last_step, state.previous_step)
-                older = np.empty_like(state.previous_positions)
-                increments = np.empty_like(state.increments)
+                # folded straight into the residual's own history buffers (``prepare``
+                # then copies each onto itself): no arrays allocated a step
+                older, increments = self.older_positions, self.old_increments
                 _fold_bdf3_history(state.previous_positions, state.earlier_positions,
                                    state.increments, state.previous_increments,
                                    coefficients.a3 / coefficients.a2, older, increments)
