@@ -69,12 +69,15 @@ def test_small_angle_branches_are_continuous():
 def test_log_map_inverts_exp_map_up_to_pi(direction, angle):
     """log(exp(u)) = u for rotations by less than π, across the small-angle branch, and
     the sign of the quaternion does not matter."""
-    from flagellum.rotations import exp_map_many, log_map_many
+    from flagellum.rotations import exp_map, log_map
 
     d = np.asarray(direction)
     if np.linalg.norm(d) < 1e-3:
         d = np.array([0.3, -0.2, 0.9])
-    u = (angle * d / np.linalg.norm(d)).reshape(1, 3)
-    q = exp_map_many(u)
-    np.testing.assert_allclose(log_map_many(q), u, rtol=1e-12, atol=1e-18)
-    np.testing.assert_allclose(log_map_many(-q), u, rtol=1e-12, atol=1e-18)
+    u = angle * d / np.linalg.norm(d)
+    q = np.empty(4)
+    exp_map(u, q)
+    for sign in (1.0, -1.0):
+        back = np.empty(3)
+        log_map(sign * q, back)
+        np.testing.assert_allclose(back, u, rtol=1e-12, atol=1e-18)

@@ -149,7 +149,7 @@ def test_bdf3_history_is_fourth_order_locally(ratios):
     a formula of one order less (the BDF2's O(h³)) divides it by 8."""
     from flagellum.hydro import make_hydrodynamics
     from flagellum.rod.kirchhoff import RodParameters
-    from flagellum.rotations import dexp_inv, log_map_many, quat_mul_many
+    from flagellum.rotations import dexp_inv, log_map, quat_mul_many
     from flagellum.solver.residual import StepResidual
 
     rod = RodParameters(3, 0.01, 0.05, 1.0, 1.0, 0.0)
@@ -166,7 +166,10 @@ def test_bdf3_history_is_fourth_order_locally(ratios):
 
         def increment(later, earlier):
             conjugate = earlier * np.array([1.0, -1.0, -1.0, -1.0])
-            return log_map_many(quat_mul_many(later, conjugate))
+            out = np.empty((later.shape[0], 3))
+            for i, row in enumerate(quat_mul_many(later, conjugate)):
+                log_map(row, out[i])
+            return out
 
         state = RodState(
             time=times[2], step=2, positions=r[2], quaternions=q[2],

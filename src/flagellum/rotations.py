@@ -164,13 +164,3 @@ def log_map(q: np.ndarray, out: np.ndarray) -> None:
     out[0] = f * x
     out[1] = f * y
     out[2] = f * z
-
-
-@numba.njit(cache=True)
-def log_map_many(q: np.ndarray) -> np.ndarray:
-    """:func:`log_map` of many unit quaternions ``q`` (N, 4) → Lie-algebra elements (N, 3)."""
-    n = q.shape[0]
-    out = np.empty((n, 3))
-    for i in range(n):
-        log_map(q[i], out[i])
-    return out
