@@ -467,6 +467,7 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
             raise ResumeError(str(exc)) from exc
         state = checkpoint.state
         stepper.restore_jacobian(checkpoint.inverse, checkpoint.inverse_step, checkpoint.stale)
+        stepper.restore_predictor(checkpoint.predictor)
         control.restore(checkpoint.control)
         unconverged_since_frame = checkpoint.unconverged_since_frame
     else:
@@ -487,7 +488,8 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         inverse, inverse_step, stale = stepper.jacobian_state()
         return Checkpoint(state=state, inverse=inverse, inverse_step=inverse_step, stale=stale,
                           frames=writer.frames, control=control.state(),
-                          unconverged_since_frame=unconverged_since_frame)
+                          unconverged_since_frame=unconverged_since_frame,
+                          predictor=stepper.predictor_state())
 
     # A SIGINT/SIGTERM is only noted here; the stepping loop looks for it between steps
     # and stops there (``_Interrupt``, caught below), so a signal never lands inside an

@@ -102,6 +102,14 @@ class ReferenceStepper:
     def restore_jacobian(self, arrays, step: float, stale: bool) -> None:  # noqa: ARG002
         """Nothing to restore (the Jacobian is rebuilt every step)."""
 
+    # nor any memory of earlier steps beyond the state (its guess is linear)
+    def predictor_state(self) -> None:
+        """Nothing to carry: None."""
+        return None
+
+    def restore_predictor(self, arrays) -> None:  # noqa: ARG002
+        """Nothing to restore."""
+
     def _guess(self, state: RodState) -> np.ndarray:
         n = self.rod.segments
         x = np.empty(6 * n)

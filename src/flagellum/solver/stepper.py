@@ -35,6 +35,7 @@ from flagellum.solver.jacobian import (
     SelfMobility,
     approximate_jacobian,
 )
+from flagellum.solver.predictor import PeriodicPredictor
 from flagellum.solver.residual import StepCoefficients, StepResidual
 from flagellum.state import RodState
 
@@ -124,6 +125,13 @@ class HalvingSteps:
         is ``end_time``); one part unless a subclass starts its formula in smaller steps."""
         return [end_time]
 
+    def predictor_state(self) -> dict[str, np.ndarray] | None:
+        """The guess's memory beyond the state, for checkpoints (None: none kept)."""
+        return None
+
+    def restore_predictor(self, arrays: dict[str, np.ndarray] | None) -> None:
+        """Restore what :meth:`predictor_state` returned (nothing to restore here)."""
+
 
 class Stepper(HalvingSteps):
     """Implicit stepper of an internally driven Kirchhoff rod.
@@ -155,6 +163,12 @@ class Stepper(HalvingSteps):
         ages by about one iteration a step, so refreshing after 8 rather than 12 takes
         7.3 instead of 9.1 residual evaluations a step for 0.17 instead of 0.11
         Jacobians (``benchmarks/README.md``); where a step stops does not depend on it.
+    refresh_after_periodic : int
+        The same after a step whose guess came from one beat earlier and was much closer
+        than the polynomial one (:attr:`PeriodicPredictor.periodic`). Default 5: that guess starts Broyden 10³ times
+        closer, where a fresh Jacobian converges in one or two iterations and a stale one
+        only slowly (3.2 iterations and 0.125 Jacobians a step against 4.6 and 0.085 with
+        8: a beat 30 % cheaper at S = 9, A = 15, k = 4π).
     local_hydrodynamics : object, optional
         Mobility for the ``"local"`` Jacobian; defaults to the isolated-sphere one.
     driving_at_end : bool
@@ -192,6 +206,7 @@ class Stepper(HalvingSteps):
         jacobian: str = "full",
         max_retries: int,
         refresh_after: int = 8,
+        refresh_after_periodic: int = 5,
         local_hydrodynamics=None,
         driving_at_end: bool = False,
         forces: Sequence[ExternalForce] | None = None,
@@ -211,6 +226,7 @@ class Stepper(HalvingSteps):
         self.jacobian = jacobian
         self.max_retries = max_retries
         self.refresh_after = refresh_after
+        self.refresh_after_periodic = refresh_after_periodic
         self.steric_jacobian = steric_jacobian
         self.driving_at_end = driving_at_end
         if forces is None:
@@ -242,6 +258,25 @@ class Stepper(HalvingSteps):
         self._mobility_symmetric = mobility_is_symmetric(self._jacobian_mobility)
         self.inverse: InverseJacobian | None = None
         self._stale = True
+        n = rod.segments
+        # the guess from one beat earlier, where the driving has a period
+        self.predictor = PeriodicPredictor(
+            getattr(driving, "period", None),
+            (slice(0, 3), slice(3, 3 + 3 * n), slice(3 + 3 * n, 6 * n)))
+
+    def predictor_state(self) -> dict[str, np.ndarray] | None:
+        """The periodic predictor's history (:meth:`PeriodicPredictor.arrays`)."""
+        return self.predictor.arrays()
+
+    def restore_predictor(self, arrays: dict[str, np.ndarray] | None) -> None:
+        """Restore the history returned by :meth:`predictor_state` (for resuming)."""
+        self.predictor.restore(arrays)
+
+    @staticmethod
+    def _unknowns(state: RodState) -> np.ndarray:
+        """The state's step unknowns ``(r₁, u, λ)``, shape (6N,)."""
+        return np.concatenate((state.positions[0], state.increments.reshape(-1),
+                               state.constraint_forces.reshape(-1)))
 
     # -- Jacobian management -------------------------------------------------
     def jacobian_state(self) -> tuple[dict[str, np.ndarray] | None, float, bool]:
@@ -337,7 +372,7 @@ class Stepper(HalvingSteps):
         x[:3] = r1
         x[3 : 3 + 3 * n] = u.reshape(-1)
         x[3 + 3 * n :] = lam.reshape(-1)
-        return x
+        return self.predictor.guess(self._unknowns(state), coefficients.step, x)
 
     @staticmethod
     def _equal_steps(state: RodState, step: float) -> bool:
@@ -377,12 +412,13 @@ class Stepper(HalvingSteps):
             self._stale = True
             self.last_failure = result.reason
             return None
-        if result.iterations > self.refresh_after:
+        limit = self.refresh_after_periodic if self.predictor.periodic else self.refresh_after
+        if result.iterations > limit:
             self._stale = True
         x = result.solution
         # Both solves return the iterate their last residual was evaluated at, so the
         # residual's buffers already hold its configuration (no second ``configure``).
-        return RodState(
+        new = RodState(
             time=state.time + step,
             step=state.step,
             positions=self.residual.positions.copy(),
@@ -399,4 +435,6 @@ class Stepper(HalvingSteps):
             earlier_constraint_forces=state.previous_constraint_forces,
             earlier_step=state.previous_step,
         )
+        self.predictor.record(self._unknowns(state), self._unknowns(new), step)
+        return new
 

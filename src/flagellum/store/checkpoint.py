@@ -55,6 +55,10 @@ class Checkpoint:
     unconverged_since_frame : int
         Steps accepted without meeting the tolerance since the last saved frame (counted
         into the next frame's ``unconverged``).
+    predictor : dict of ndarray, or None
+        The periodic predictor's history (:meth:`flagellum.solver.predictor.
+        PeriodicPredictor.arrays`); None where the stepper keeps none (a checkpoint without
+        it resumes with an empty history, filled again within a beat).
     """
 
     state: Any
@@ -64,6 +68,7 @@ class Checkpoint:
     frames: int
     control: dict
     unconverged_since_frame: int = 0
+    predictor: dict | None = None
 
 
 def write_checkpoint_group(f, cp: Checkpoint) -> None:
@@ -104,6 +109,31 @@ def write_checkpoint_group(f, cp: Checkpoint) -> None:
         h.create_variable("pivots", ("row",), data=cp.inverse["pivots"])
         h.create_variable("corrections_a", ("correction", "col"), data=cp.inverse["corrections_a"])
         h.create_variable("corrections_b", ("correction", "col"), data=cp.inverse["corrections_b"])
+    if cp.predictor is not None:
+        _write_predictor(g.create_group("predictor"), cp.predictor)
+
+
+def _write_predictor(h, arrays: dict) -> None:
+    """The predictor's history as group ``predictor``: ``history`` (entry, element; oldest
+    first), ``errors`` (guess, block; the periodic guess's, then the polynomial's) and the
+    attributes ``step`` and ``capacity``."""
+    history, errors = arrays["history"], arrays["errors"]
+    h.dimensions = {"entry": history.shape[0], "element": history.shape[1],
+                    "guess": errors.shape[0], "block": errors.shape[1]}
+    h.create_variable("history", ("entry", "element"), data=history)
+    h.create_variable("errors", ("guess", "block"), data=errors)
+    h.attrs["step"] = float(arrays["step"])
+    h.attrs["capacity"] = int(arrays["capacity"])
+
+
+def _read_predictor(g) -> dict | None:
+    """What :func:`_write_predictor` wrote (None where the group is absent)."""
+    if "predictor" not in g.groups:
+        return None
+    h = g.groups["predictor"]
+    return {"history": np.array(h["history"][:]), "errors": np.array(h["errors"][:]),
+            "step": np.array(float(h.attrs["step"])),
+            "capacity": np.array(int(h.attrs["capacity"]))}
 
 
 def _array_fields(state_class: type) -> list[str]:
@@ -184,4 +214,5 @@ def read_checkpoint_group(g, state_class: type | None = None) -> Checkpoint:
                       stale=bool(int(g.attrs["jacobian_stale"])), frames=int(g.attrs["frames"]),
                       control=control,
                       unconverged_since_frame=int(g.attrs["unconverged_since_frame"])
-                      if "unconverged_since_frame" in g.attrs else 0)
+                      if "unconverged_since_frame" in g.attrs else 0,
+                      predictor=_read_predictor(g))
