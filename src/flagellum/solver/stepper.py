@@ -165,10 +165,10 @@ class Stepper(HalvingSteps):
         Jacobians (``benchmarks/README.md``); where a step stops does not depend on it.
     refresh_after_periodic : int
         The same after a step whose guess came from one beat earlier and was much closer
-        than the polynomial one (:attr:`PeriodicPredictor.periodic`). Default 5: that guess starts Broyden 10³ times
-        closer, where a fresh Jacobian converges in one or two iterations and a stale one
-        only slowly (3.2 iterations and 0.125 Jacobians a step against 4.6 and 0.085 with
-        8: a beat 30 % cheaper at S = 9, A = 15, k = 4π).
+        than the polynomial one (:attr:`PeriodicPredictor.periodic`). Default 5: that
+        guess starts Broyden 10³ times closer, where a fresh Jacobian converges in one or
+        two iterations and a stale one only slowly (3.2 iterations and 0.125 Jacobians a
+        step against 4.6 and 0.085 with 8: a beat 30 % cheaper at S = 9, A = 15, k = 4π).
     local_hydrodynamics : object, optional
         Mobility for the ``"local"`` Jacobian; defaults to the isolated-sphere one.
     driving_at_end : bool
