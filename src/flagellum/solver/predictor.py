@@ -30,6 +30,7 @@ first parts) starts it again.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 #: Relative tolerance within which two steps count as equal, and ``T/h`` as a whole number.
@@ -46,6 +47,41 @@ MUCH_CLOSER = 10.0
 #: How many times closer the periodic guess of a block must have been on the last step to
 #: be that block's next guess.
 CLOSER = 2.0
+
+
+
+@numba.njit(cache=True)
+def _periodic_guess(rows: np.ndarray, head: int, p: int, out: np.ndarray) -> None:
+    """``out = X_{n+1-P} + 3 (d_n - d_{n-1}) + d_{n-2}`` with ``d_m = X_m - X_{m-P}``, from
+    the ring ``rows`` (capacity, n) whose newest entry ``X_n`` is row ``head``."""
+    capacity = rows.shape[0]
+    a = (head - p + 1) % capacity
+    b0, b1, b2 = head, (head - 1) % capacity, (head - 2) % capacity
+    c0, c1, c2 = (head - p) % capacity, (head - p - 1) % capacity, (head - p - 2) % capacity
+    for i in range(rows.shape[1]):
+        out[i] = rows[a, i] + (3.0 * ((rows[b0, i] - rows[c0, i]) - (rows[b1, i] - rows[c1, i]))
+                               + (rows[b2, i] - rows[c2, i]))
+
+
+@numba.njit(cache=True)
+def _guess_errors(periodic: np.ndarray, polynomial: np.ndarray, solution: np.ndarray,
+                  starts: np.ndarray, errors: np.ndarray) -> None:
+    """``errors[0, k]``, ``errors[1, k]``: ``max |guess − solution|`` over block ``k`` (from
+    ``starts[k]`` to the next start) of the periodic and the polynomial guess."""
+    blocks = starts.shape[0]
+    for k in range(blocks):
+        stop = solution.shape[0] if k == blocks - 1 else starts[k + 1]
+        e0 = 0.0
+        e1 = 0.0
+        for i in range(starts[k], stop):
+            d0 = abs(periodic[i] - solution[i])
+            d1 = abs(polynomial[i] - solution[i])
+            if not d0 <= e0:  # NaN counts as the largest
+                e0 = d0
+            if not d1 <= e1:
+                e1 = d1
+        errors[0, k] = e0
+        errors[1, k] = e1
 
 
 def steps_per_period(period: float | None, step: float) -> int | None:
@@ -87,6 +123,11 @@ class PeriodicPredictor:
     def __init__(self, period: float | None, blocks: tuple[slice, ...]) -> None:
         self.period = period
         self.blocks = tuple(blocks)
+        starts = [b.start for b in self.blocks]
+        pairs = zip(self.blocks[:-1], starts[1:], strict=True)
+        if starts[0] != 0 or any(b.stop != c for b, c in pairs):
+            raise ValueError("the blocks must be consecutive slices from 0")
+        self._starts = np.array(starts)
         self._rows: np.ndarray | None = None  # ring of solutions (capacity, size)
         self._count = 0  # entries held (at most the capacity)
         self._head = -1  # row of the newest entry
@@ -94,19 +135,13 @@ class PeriodicPredictor:
         # max |guess − solution| of each block on the last step: (periodic, polynomial)
         self._errors = np.full((2, len(self.blocks)), np.inf)
         self._pending: tuple[np.ndarray, np.ndarray] | None = None
+        self._start: np.ndarray | None = None  # the start checked by the last guess()
         #: whether the last guess was the periodic one in every block, each at least
         #: :data:`MUCH_CLOSER` times closer on the step before (the stepper then refreshes
         #: its Jacobian sooner: ``Stepper.refresh_after_periodic``)
         self.periodic = False
 
     # -- the history ---------------------------------------------------------
-    def _newest(self) -> np.ndarray | None:
-        return None if self._count == 0 else self._rows[self._head]
-
-    def _entry(self, back: int) -> np.ndarray:
-        """The entry ``back`` steps before the newest (0: the newest)."""
-        return self._rows[(self._head - back) % self._rows.shape[0]]
-
     def _restart(self, solution: np.ndarray, step: float) -> None:
         """Start the history again from ``solution`` alone (``step``: the step it is
         taken with, which sets the capacity ``P + 3``)."""
@@ -121,8 +156,7 @@ class PeriodicPredictor:
 
     def _continues(self, solution: np.ndarray, step: float) -> bool:
         """Whether a step of ``step`` from ``solution`` continues the history."""
-        newest = self._newest()
-        if newest is None or not np.array_equal(newest, solution):
+        if self._count == 0 or not (self._rows[self._head] == solution).all():
             return False
         return self._count == 1 or abs(step - self._step) <= EQUAL_STEP_TOLERANCE * step
 
@@ -139,30 +173,35 @@ class PeriodicPredictor:
             The step (time).
         polynomial : ndarray, shape (n,)
             The extrapolation of the last steps (``Stepper._guess``); returned as it is
-            where the periodic guess is not available or was not the closer one.
+            (the same array, not modified) where the periodic guess is not available or
+            was not the closer one in any block.
 
         Returns
         -------
         ndarray, shape (n,)
             The guess, block by block the periodic or the polynomial one.
         """
+        self.periodic = False
+        self._pending = None
         if not self._continues(solution, step):
             self._restart(solution, step)
+        self._start = solution  # record() of this step skips the check
         p = steps_per_period(self.period, step)
-        self.periodic = False
-        if p is None or self._count < p + 3 or self._rows.shape[0] != p + 3:
-            self._pending = None
+        capacity = self._rows.shape[0]
+        if p is None or self._count < p + 3 or capacity != p + 3:
             return polynomial
-        change = 3.0 * (self._entry(0) - self._entry(p)) \
-            - 3.0 * (self._entry(1) - self._entry(p + 1)) \
-            + (self._entry(2) - self._entry(p + 2))
-        periodic = self._entry(p - 1) + change
-        self._pending = (periodic, polynomial.copy())
+        periodic = np.empty_like(polynomial)
+        _periodic_guess(self._rows, self._head, p, periodic)
+        self._pending = (periodic, polynomial)
+        mine, other = self._errors.tolist()
+        self.periodic = all(MUCH_CLOSER * e < f for e, f in zip(mine, other, strict=True))
+        chosen = [CLOSER * e < f for e, f in zip(mine, other, strict=True)]
+        if not any(chosen):
+            return polynomial
         out = polynomial.copy()
-        for k, block in enumerate(self.blocks):
-            if CLOSER * self._errors[0, k] < self._errors[1, k]:
+        for block, take in zip(self.blocks, chosen, strict=True):
+            if take:
                 out[block] = periodic[block]
-        self.periodic = bool(np.all(MUCH_CLOSER * self._errors[0] < self._errors[1]))
         return out
 
     def record(self, start: np.ndarray, solution: np.ndarray, step: float) -> None:
@@ -177,13 +216,11 @@ class PeriodicPredictor:
         step : float
             The step (time).
         """
-        if not self._continues(start, step):
+        if start is not self._start and not self._continues(start, step):
             self._restart(start, step)
+        self._start = None
         if self._pending is not None:
-            for k, block in enumerate(self.blocks):
-                for j in range(2):
-                    self._errors[j, k] = np.max(np.abs(self._pending[j][block]
-                                                       - solution[block]))
+            _guess_errors(*self._pending, solution, self._starts, self._errors)
         self._pending = None
         if self._count == 1:
             self._step = float(step)
@@ -207,6 +244,7 @@ class PeriodicPredictor:
     def restore(self, arrays: dict[str, np.ndarray] | None) -> None:
         """Restore what :meth:`arrays` returned (None: an empty history)."""
         self._pending = None
+        self._start = None
         self._errors[:] = np.inf
         if arrays is None:
             self._rows, self._count, self._head, self._step = None, 0, -1, 0.0

@@ -372,7 +372,7 @@ class Stepper(HalvingSteps):
         x[:3] = r1
         x[3 : 3 + 3 * n] = u.reshape(-1)
         x[3 + 3 * n :] = lam.reshape(-1)
-        return self.predictor.guess(self._unknowns(state), coefficients.step, x)
+        return x
 
     @staticmethod
     def _equal_steps(state: RodState, step: float) -> bool:
@@ -397,7 +397,8 @@ class Stepper(HalvingSteps):
             state, step,
             self.driving.moments(state.time + step if self.driving_at_end else state.time),
             self.order)
-        guess = self._guess(state, coefficients)
+        start = self._unknowns(state)
+        guess = self.predictor.guess(start, step, self._guess(state, coefficients))
         fresh = False
         if self._needs_refresh(coefficients):
             self._refresh(guess, report)
@@ -435,6 +436,6 @@ class Stepper(HalvingSteps):
             earlier_constraint_forces=state.previous_constraint_forces,
             earlier_step=state.previous_step,
         )
-        self.predictor.record(self._unknowns(state), self._unknowns(new), step)
+        self.predictor.record(start, self._unknowns(new), step)
         return new
 
