@@ -158,3 +158,10 @@ def test_resume_after_the_history_filled_continues_to_the_same_numbers(tmp_path)
     np.testing.assert_array_equal(a.time.values, b.time.values)
     assert np.abs(a.position.values - b.position.values).max() < 1e-12
     np.testing.assert_array_equal(a.iterations.values, b.iterations.values)
+
+
+def test_blocks_must_tile_the_unknowns_in_order():
+    with pytest.raises(ValueError, match="consecutive"):
+        PeriodicPredictor(1.0, (slice(0, 2), slice(3, 5)))
+    with pytest.raises(ValueError, match="consecutive"):
+        PeriodicPredictor(1.0, (slice(1, 2), slice(2, 5)))
