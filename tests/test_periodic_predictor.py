@@ -15,24 +15,45 @@ from flagellum.solver.control import FixedSteps
 from flagellum.solver.predictor import PeriodicPredictor, steps_per_period
 from flagellum.store import open_run
 
-BLOCKS = (slice(0, 2), slice(2, 5))
+BLOCKS = (slice(0, 3), slice(3, 9))  # a position, then two 3-vectors
+IDENTITY = np.eye(3)
 
 
-def _beat(m: int, period: int) -> np.ndarray:
-    """A solution that repeats every ``period`` steps on top of a steady drift, (5,)."""
+def _pattern(m: int, period: int) -> np.ndarray:
+    """A step's solution in the frame of its start that repeats every ``period`` steps: a
+    displacement and two vectors, (9,)."""
     phase = 2.0 * math.pi * m / period
-    periodic = np.array([0.0, 0.0, math.sin(phase), math.cos(3 * phase), math.sin(5 * phase)])
-    return periodic + 1e-3 * m * np.array([1.0, -2.0, 0.0, 0.0, 0.0])
+    return np.array([1e-3, 2e-3 * math.sin(phase), 0.0,
+                     math.sin(phase), math.cos(3 * phase), 0.5,
+                     math.sin(5 * phase), 0.2, math.cos(phase)])
 
 
-def _feed(predictor: PeriodicPredictor, period: int, steps: int, step: float,
-          bad: float = 0.1) -> list[np.ndarray]:
-    """Run ``steps`` steps through ``predictor`` with a polynomial guess ``bad`` off."""
-    guesses = []
+def _turn(angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _run_of(period: int, steps: int, turn: float = 0.0):
+    """Lab-frame states of a solution that repeats in a frame turning by ``turn`` a step
+    about z: ``[(start, frame, origin, solution), ...]``."""
+    out = []
+    position = np.zeros(3)
+    start = np.concatenate((position, np.zeros(6)))
     for m in range(steps):
-        start, solution = _beat(m, period), _beat(m + 1, period)
-        guesses.append(predictor.guess(start, step, solution + bad))
-        predictor.record(start, solution, step)
+        frame = _turn(turn * m)
+        y = _pattern(m + 1, period)
+        solution = np.concatenate((position + frame @ y[:3], frame @ y[3:6], frame @ y[6:9]))
+        out.append((start, frame, position, solution))
+        start, position = solution, solution[:3].copy()
+    return out
+
+
+def _feed(predictor: PeriodicPredictor, run, step: float, bad: float = 0.1):
+    """Each step of ``run`` through ``predictor``, with a polynomial guess ``bad`` off."""
+    guesses = []
+    for start, frame, origin, solution in run:
+        guesses.append(predictor.guess(start, step, solution + bad, frame, origin))
+        predictor.record(start, solution, step, frame, origin)
     return guesses
 
 
@@ -45,65 +66,74 @@ def test_steps_per_period_is_a_whole_number_or_none():
     assert steps_per_period(1.0, 0.0) is None
 
 
-def test_the_periodic_guess_is_exact_on_a_drifting_periodic_solution():
-    """After ``P + 3`` steps the guess is the next solution (periodic part and steady
-    drift), chosen over a worse polynomial one, block by block."""
+@pytest.mark.parametrize("turn", [0.0, 0.037])
+def test_the_periodic_guess_is_exact_where_the_solution_repeats_in_the_turning_frame(turn):
+    """After ``P + 3`` steps the guess is the next solution, chosen over a worse polynomial
+    one: on a swimmer that drifts, and on one that also turns steadily (a rolling beat),
+    which the lab frame does not see repeat."""
     period, step = 8, 0.125
-    predictor = PeriodicPredictor(1.0, BLOCKS)
-    guesses = _feed(predictor, period, 3 * period, step)
-    # the first P + 2 guesses have too short a history, the next one no record of which
-    # guess was closer: the polynomial one
-    for m in range(period + 3):
-        np.testing.assert_array_equal(guesses[m], _beat(m + 1, period) + 0.1)
-    for m in range(period + 3, 3 * period):
-        np.testing.assert_allclose(guesses[m], _beat(m + 1, period), atol=1e-12)
-    assert predictor.periodic
+    run = _run_of(period, 4 * period, turn)
+    guesses = _feed(PeriodicPredictor(1.0, BLOCKS), run, step)
+    # the first P + 3 steps fill the history, the next has no record of which guess was
+    # closer: the polynomial one
+    for m in range(period + 4):
+        np.testing.assert_array_equal(guesses[m], run[m][3] + 0.1)
+    for m in range(period + 4, 4 * period):
+        np.testing.assert_allclose(guesses[m], run[m][3], atol=1e-12)
+    if turn:  # the same run kept in the lab frame (no frame) is not periodic there
+        lab = [(a, IDENTITY, np.zeros(3), d) for a, _, _, d in run]
+        guesses = _feed(PeriodicPredictor(1.0, BLOCKS), lab, step, bad=0.01)
+        assert max(np.abs(g - r[3]).max() for g, r in zip(guesses, run, strict=True)) > 0.01
 
 
 def test_a_better_polynomial_guess_is_kept():
     """Where the polynomial guess was closer on the last step, it stays the guess."""
     period, step = 8, 0.125
     predictor = PeriodicPredictor(1.0, BLOCKS)
-    guesses = _feed(predictor, period, 3 * period, step, bad=0.0)
-    for m in range(3 * period):
-        np.testing.assert_array_equal(guesses[m], _beat(m + 1, period))
+    run = _run_of(period, 3 * period)
+    guesses = _feed(predictor, run, step, bad=0.0)
+    for g, (_, _, _, solution) in zip(guesses, run, strict=True):
+        np.testing.assert_array_equal(g, solution)
     assert not predictor.periodic
 
 
 def test_no_periodic_guess_when_the_state_or_the_step_does_not_continue_the_history():
     period, step = 8, 0.125
+    run = _run_of(period, 4 * period)
+    history, (start, frame, origin, solution) = run[:-1], run[-1]
+    polynomial = solution + 0.1
     predictor = PeriodicPredictor(1.0, BLOCKS)
-    _feed(predictor, period, 3 * period, step)
-    m = 3 * period
-    # another state than the newest entry (bit for bit): the history starts again
-    other = _beat(m, period) + 1e-15
-    polynomial = _beat(m + 1, period) + 0.1
-    np.testing.assert_array_equal(predictor.guess(other, step, polynomial), polynomial)
+    _feed(predictor, history, step)
+    assert predictor.periodic
+    # another state than the newest solution (bit for bit): the history starts again
+    other = start + 1e-15
+    np.testing.assert_array_equal(predictor.guess(other, step, polynomial, frame, origin),
+                                  polynomial)
     assert not predictor.periodic
     # a halved step from the right state: likewise
     predictor = PeriodicPredictor(1.0, BLOCKS)
-    _feed(predictor, period, 3 * period, step)
-    np.testing.assert_array_equal(predictor.guess(_beat(m, period), step / 2, polynomial),
-                                  polynomial)
+    _feed(predictor, history, step)
+    np.testing.assert_array_equal(
+        predictor.guess(start, step / 2, polynomial, frame, origin), polynomial)
     # a step that is not a whole fraction of the period never gets one
     predictor = PeriodicPredictor(1.0, BLOCKS)
-    guesses = _feed(predictor, period, 3 * period, 1.0 / 8.5)
-    for m, g in enumerate(guesses):
-        np.testing.assert_array_equal(g, _beat(m + 1, period) + 0.1)
+    for g, r in zip(_feed(predictor, run, 1.0 / 8.5), run, strict=True):
+        np.testing.assert_array_equal(g, r[3] + 0.1)
 
 
 def test_the_history_survives_arrays_and_restore():
     period, step = 8, 0.125
+    run = _run_of(period, 2 * period + 5, 0.037)  # the ring has wrapped round
     a = PeriodicPredictor(1.0, BLOCKS)
-    _feed(a, period, 2 * period + 3, step)  # the ring has wrapped round
+    _feed(a, run[:-1], step)
     b = PeriodicPredictor(1.0, BLOCKS)
     b.restore(a.arrays())
-    m = 2 * period + 3
-    start, polynomial = _beat(m, period), _beat(m + 1, period) + 0.1
-    np.testing.assert_array_equal(b.guess(start, step, polynomial),
-                                  a.guess(start, step, polynomial))
+    start, frame, origin, solution = run[-1]
+    polynomial = solution + 0.1
+    np.testing.assert_array_equal(b.guess(start, step, polynomial, frame, origin),
+                                  a.guess(start, step, polynomial, frame, origin))
     b.restore(None)
-    np.testing.assert_array_equal(b.guess(start, step, polynomial), polynomial)
+    np.testing.assert_array_equal(b.guess(start, step, polynomial, frame, origin), polynomial)
     with pytest.raises(ValueError, match="does not fit"):
         b.restore({**a.arrays(), "capacity": np.array(2)})
 
@@ -162,6 +192,6 @@ def test_resume_after_the_history_filled_continues_to_the_same_numbers(tmp_path)
 
 def test_blocks_must_tile_the_unknowns_in_order():
     with pytest.raises(ValueError, match="consecutive"):
-        PeriodicPredictor(1.0, (slice(0, 2), slice(3, 5)))
+        PeriodicPredictor(1.0, (slice(0, 3), slice(4, 9)))
     with pytest.raises(ValueError, match="consecutive"):
-        PeriodicPredictor(1.0, (slice(1, 2), slice(2, 5)))
+        PeriodicPredictor(1.0, (slice(1, 3), slice(3, 9)))

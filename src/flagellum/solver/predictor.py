@@ -1,29 +1,37 @@
 """The guess of a step from the same phase one beat earlier: the periodic predictor.
 
-A driven flagellum settles onto a beat that repeats with the driving's period ``T``
-(planar beats exactly; near a wall, or while a slow instability grows, nearly), and at
-the default fixed step a beat is a whole number ``P = T/h`` of steps. One beat earlier the
-unknowns ``X = (r₁, u, λ)`` of the step were what they are now, up to the slow change of
-a beat, ``d_m = X_m − X_{m−P}``. So
+A driven flagellum settles onto a beat that repeats with the driving's period ``T``, and
+at the default fixed step a beat is a whole number ``P = T/h`` of steps. One beat earlier
+the unknowns ``X = (r₁, u, λ)`` of the step were what they are now, up to the slow change
+of a beat, ``d_m = X_m − X_{m−P}``. So
 
     X_{n+1} ≈ X_{n+1−P} + 3 d_n − 3 d_{n−1} + d_{n−2}
 
-(the quadratic extrapolation of that change) is exact on a periodic solution, on one that
-drifts at a steady speed (``r₁`` of a swimmer) and on one whose change over a beat is
-quadratic in time. On the settled planar beats at 40 steps a beat it is 10³–10⁵ times
-closer to the converged step than the quadratic extrapolation of the last three steps
-(``Stepper._guess``), whose error is set by the beat's harmonics at the tip
-(``benchmarks/README.md``, ninth session). Where the beat does not repeat (its transient,
-a rolling or a complex beat) it can be worse.
+(the quadratic extrapolation of that change) is exact on a periodic solution and on one
+whose change over a beat is quadratic in time.
+
+A rolling or a helical beat does not repeat in the lab frame: its shape repeats while the
+whole filament turns about its axis. So the history is kept in the frame of the first
+segment at each step's start (its rotation ``Q`` and centre ``r₁``): the change of ``r₁``
+over the step, and every vector of ``u`` and ``λ`` as ``Qᵀ v``. In that frame a shape
+that repeats while the filament turns steadily repeats too, and a beat that repeats in
+the lab frame still does (its ``Q`` repeats with it). At 40 steps a beat and the default
+tolerance (whose noise the history carries), 20 beats in, this guess of ``u`` is 10⁴
+times closer than the quadratic extrapolation of the last three steps (``Stepper._guess``,
+whose error comes from the tip's fast harmonics) on the planar beat S = 9, A = 15,
+k = 4π, 2·10⁵ times on the rolling beat S = 5, A = 18, k = 2π and 130 times on the helical
+beat S = 12, A = 15, k = 4π (``benchmarks/README.md``, ninth session). A complex beat
+(S = 15, A = 20, k = 4π) repeats in no such frame, and no beat repeats in its transient.
 
 So :class:`PeriodicPredictor` keeps the last ``P + 3`` solutions of a run of equal steps,
 and both guesses are made at every step: the run's own solution then tells, block by
 block (``r₁``, ``u``, ``λ``), which of the two was closer on the last step, and that one
-is the block's next guess. A guess only starts Broyden's iteration: where a step stops is
-set by the residual and the tolerance alone, as with any guess.
+(where it was at least :data:`CLOSER` times closer) is the block's next guess. A guess
+only starts Broyden's iteration: where a step stops is set by the residual and the
+tolerance alone, as with any guess.
 
 The history is valid only while the states handed to the stepper continue it: a state
-whose unknowns are not, bit for bit, the newest entry (another run, a perturbed copy, a
+whose unknowns are not, bit for bit, the newest solution (another run, a perturbed copy, a
 resumed run without the history) or a step of another length (a halving, the BDF3's
 first parts) starts it again.
 """
@@ -84,6 +92,28 @@ def _guess_errors(periodic: np.ndarray, polynomial: np.ndarray, solution: np.nda
         errors[1, k] = e1
 
 
+@numba.njit(cache=True)
+def _to_frame(x: np.ndarray, frame: np.ndarray, origin: np.ndarray, out: np.ndarray) -> None:
+    """``out`` = ``x`` (a position, then 3-vectors: (3 + 3m,)) in the frame ``frame`` (3, 3;
+    columns its axes) at ``origin`` (3,): ``Qᵀ (x₀ − origin)``, then ``Qᵀ v`` for each vector."""
+    for j in range(3):
+        out[j] = (frame[0, j] * (x[0] - origin[0]) + frame[1, j] * (x[1] - origin[1])
+                  + frame[2, j] * (x[2] - origin[2]))
+    for b in range(3, x.shape[0], 3):
+        for j in range(3):
+            out[b + j] = frame[0, j] * x[b] + frame[1, j] * x[b + 1] + frame[2, j] * x[b + 2]
+
+
+@numba.njit(cache=True)
+def _from_frame(y: np.ndarray, frame: np.ndarray, origin: np.ndarray, out: np.ndarray) -> None:
+    """The inverse of :func:`_to_frame`: ``origin + Q y₀``, then ``Q v``."""
+    for j in range(3):
+        out[j] = origin[j] + frame[j, 0] * y[0] + frame[j, 1] * y[1] + frame[j, 2] * y[2]
+    for b in range(3, y.shape[0], 3):
+        for j in range(3):
+            out[b + j] = frame[j, 0] * y[b] + frame[j, 1] * y[b + 1] + frame[j, 2] * y[b + 2]
+
+
 def steps_per_period(period: float | None, step: float) -> int | None:
     """``P = T/h`` when it is a whole number of at least :data:`MIN_STEPS_PER_PERIOD`.
 
@@ -111,13 +141,17 @@ def steps_per_period(period: float | None, step: float) -> int | None:
 class PeriodicPredictor:
     """History of a run's step solutions, and the periodic guess made from it.
 
+    The unknowns are a position followed by 3-vectors, all in the lab frame (the Kirchhoff
+    rod's ``(r₁, u, λ)``); each step hands in the frame it starts from (a rotation and an
+    origin, the first segment's), in which its solution is kept.
+
     Parameters
     ----------
     period : float or None
         The driving's period ``T`` (time); None: never a periodic guess.
     blocks : sequence of slice
         The blocks of the unknowns that choose their guess separately (for the Kirchhoff
-        rod ``r₁``, ``u``, ``λ``).
+        rod ``r₁``, ``u``, ``λ``), consecutive from 0.
     """
 
     def __init__(self, period: float | None, blocks: tuple[slice, ...]) -> None:
@@ -128,7 +162,8 @@ class PeriodicPredictor:
         if starts[0] != 0 or any(b.stop != c for b, c in pairs):
             raise ValueError("the blocks must be consecutive slices from 0")
         self._starts = np.array(starts)
-        self._rows: np.ndarray | None = None  # ring of solutions (capacity, size)
+        self._rows: np.ndarray | None = None  # ring of solutions in their frames (capacity, n)
+        self._newest: np.ndarray | None = None  # the newest solution in the lab frame
         self._count = 0  # entries held (at most the capacity)
         self._head = -1  # row of the newest entry
         self._step = 0.0  # the common step of the entries (0: fewer than two entries)
@@ -143,25 +178,26 @@ class PeriodicPredictor:
 
     # -- the history ---------------------------------------------------------
     def _restart(self, solution: np.ndarray, step: float) -> None:
-        """Start the history again from ``solution`` alone (``step``: the step it is
-        taken with, which sets the capacity ``P + 3``)."""
+        """Start the history again at the state whose unknowns are ``solution`` (``step``:
+        the step taken from it, which sets the capacity ``P + 3``)."""
         p = steps_per_period(self.period, step)
         capacity = 1 if p is None else p + 3
         if self._rows is None or self._rows.shape != (capacity, solution.size):
             self._rows = np.empty((capacity, solution.size))
-        self._rows[0] = solution
-        self._head, self._count, self._step = 0, 1, 0.0
+        self._newest = solution.copy()
+        self._head, self._count, self._step = -1, 0, 0.0
         self._errors[:] = np.inf
         self._pending = None
 
     def _continues(self, solution: np.ndarray, step: float) -> bool:
         """Whether a step of ``step`` from ``solution`` continues the history."""
-        if self._count == 0 or not (self._rows[self._head] == solution).all():
+        if self._newest is None or not (self._newest == solution).all():
             return False
-        return self._count == 1 or abs(step - self._step) <= EQUAL_STEP_TOLERANCE * step
+        return self._count == 0 or abs(step - self._step) <= EQUAL_STEP_TOLERANCE * step
 
     # -- the guess -----------------------------------------------------------
-    def guess(self, solution: np.ndarray, step: float, polynomial: np.ndarray) -> np.ndarray:
+    def guess(self, solution: np.ndarray, step: float, polynomial: np.ndarray,
+              frame: np.ndarray, origin: np.ndarray) -> np.ndarray:
         """The guess of the step of length ``step`` from the state whose unknowns are
         ``solution``.
 
@@ -171,6 +207,11 @@ class PeriodicPredictor:
             The unknowns of the state the step starts from.
         step : float
             The step (time).
+        frame : ndarray, shape (3, 3)
+            The rotation of the frame the step starts in (columns its axes; the first
+            segment's ``R(q₁)``).
+        origin : ndarray, shape (3,)
+            Its origin (``r₁`` at the step's start).
         polynomial : ndarray, shape (n,)
             The extrapolation of the last steps (``Stepper._guess``); returned as it is
             (the same array, not modified) where the periodic guess is not available or
@@ -190,8 +231,10 @@ class PeriodicPredictor:
         capacity = self._rows.shape[0]
         if p is None or self._count < p + 3 or capacity != p + 3:
             return polynomial
+        in_frame = np.empty_like(polynomial)
+        _periodic_guess(self._rows, self._head, p, in_frame)
         periodic = np.empty_like(polynomial)
-        _periodic_guess(self._rows, self._head, p, periodic)
+        _from_frame(in_frame, frame, origin, periodic)
         self._pending = (periodic, polynomial)
         mine, other = self._errors.tolist()
         self.periodic = all(MUCH_CLOSER * e < f for e, f in zip(mine, other, strict=True))
@@ -204,7 +247,8 @@ class PeriodicPredictor:
                 out[block] = periodic[block]
         return out
 
-    def record(self, start: np.ndarray, solution: np.ndarray, step: float) -> None:
+    def record(self, start: np.ndarray, solution: np.ndarray, step: float,
+               frame: np.ndarray, origin: np.ndarray) -> None:
         """Add the converged ``solution`` of a step of ``step`` taken from ``start``.
 
         Parameters
@@ -212,9 +256,11 @@ class PeriodicPredictor:
         start : ndarray, shape (n,)
             The unknowns of the state the step started from.
         solution : ndarray, shape (n,)
-            The unknowns of the new state.
+            The unknowns of the new state (lab frame).
         step : float
             The step (time).
+        frame, origin : ndarray, shapes (3, 3) and (3,)
+            The frame the step started in (as for :meth:`guess`).
         """
         if start is not self._start and not self._continues(start, step):
             self._restart(start, step)
@@ -222,24 +268,27 @@ class PeriodicPredictor:
         if self._pending is not None:
             _guess_errors(*self._pending, solution, self._starts, self._errors)
         self._pending = None
-        if self._count == 1:
+        if self._count == 0:
             self._step = float(step)
         self._head = (self._head + 1) % self._rows.shape[0]
-        self._rows[self._head] = solution
+        _to_frame(solution, frame, origin, self._rows[self._head])
+        self._newest = solution.copy()
         self._count = min(self._count + 1, self._rows.shape[0])
 
     # -- checkpoints ---------------------------------------------------------
     def arrays(self) -> dict[str, np.ndarray] | None:
         """Everything needed to continue exactly (for checkpoints); None when empty.
 
-        ``history`` (entries, n) oldest first, ``step`` (), ``errors`` (2, blocks).
+        ``history`` (entries, n) in their frames, oldest first; ``newest`` (n) the newest
+        solution in the lab frame; ``step`` (); ``errors`` (2, blocks); ``capacity`` ().
         """
         if self._count == 0:
             return None
         order = [(self._head - back) % self._rows.shape[0]
                  for back in range(self._count - 1, -1, -1)]
-        return {"history": self._rows[order].copy(), "step": np.array(self._step),
-                "errors": self._errors.copy(), "capacity": np.array(self._rows.shape[0])}
+        return {"history": self._rows[order].copy(), "newest": self._newest.copy(),
+                "step": np.array(self._step), "errors": self._errors.copy(),
+                "capacity": np.array(self._rows.shape[0])}
 
     def restore(self, arrays: dict[str, np.ndarray] | None) -> None:
         """Restore what :meth:`arrays` returned (None: an empty history)."""
@@ -247,7 +296,8 @@ class PeriodicPredictor:
         self._start = None
         self._errors[:] = np.inf
         if arrays is None:
-            self._rows, self._count, self._head, self._step = None, 0, -1, 0.0
+            self._rows, self._newest = None, None
+            self._count, self._head, self._step = 0, -1, 0.0
             return
         history = np.asarray(arrays["history"], dtype=float)
         capacity = int(arrays["capacity"])
@@ -256,6 +306,7 @@ class PeriodicPredictor:
                              f"capacity of {capacity}")
         self._rows = np.empty((capacity, history.shape[1]))
         self._rows[: history.shape[0]] = history
+        self._newest = np.array(arrays["newest"], dtype=float)
         self._count = history.shape[0]
         self._head = self._count - 1
         self._step = float(arrays["step"])

@@ -28,6 +28,7 @@ from flagellum.driving import Driving
 from flagellum.forces import ExternalForce, StericRepulsion
 from flagellum.hydro.base import mobility_is_symmetric, mobility_takes_out
 from flagellum.rod.kirchhoff import RodParameters
+from flagellum.rotations import rotation_matrix
 from flagellum.solver.broyden import BroydenResult, bad_broyden
 from flagellum.solver.compiled import CompiledBroyden
 from flagellum.solver.jacobian import (
@@ -398,7 +399,11 @@ class Stepper(HalvingSteps):
             self.driving.moments(state.time + step if self.driving_at_end else state.time),
             self.order)
         start = self._unknowns(state)
-        guess = self.predictor.guess(start, step, self._guess(state, coefficients))
+        frame = np.empty((3, 3))  # the first segment's, in which the predictor keeps steps
+        rotation_matrix(state.quaternions[0], frame)
+        origin = state.positions[0]
+        guess = self.predictor.guess(start, step, self._guess(state, coefficients), frame,
+                                     origin)
         fresh = False
         if self._needs_refresh(coefficients):
             self._refresh(guess, report)
@@ -436,6 +441,6 @@ class Stepper(HalvingSteps):
             earlier_constraint_forces=state.previous_constraint_forces,
             earlier_step=state.previous_step,
         )
-        self.predictor.record(start, self._unknowns(new), step)
+        self.predictor.record(start, self._unknowns(new), step, frame, origin)
         return new
 

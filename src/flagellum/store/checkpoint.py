@@ -115,12 +115,14 @@ def write_checkpoint_group(f, cp: Checkpoint) -> None:
 
 def _write_predictor(h, arrays: dict) -> None:
     """The predictor's history as group ``predictor``: ``history`` (entry, element; oldest
-    first), ``errors`` (guess, block; the periodic guess's, then the polynomial's) and the
+    first, each in the frame of its step's start), ``newest`` (element; lab frame),
+    ``errors`` (guess, block; the periodic guess's, then the polynomial's) and the
     attributes ``step`` and ``capacity``."""
     history, errors = arrays["history"], arrays["errors"]
     h.dimensions = {"entry": history.shape[0], "element": history.shape[1],
                     "guess": errors.shape[0], "block": errors.shape[1]}
     h.create_variable("history", ("entry", "element"), data=history)
+    h.create_variable("newest", ("element",), data=arrays["newest"])
     h.create_variable("errors", ("guess", "block"), data=errors)
     h.attrs["step"] = float(arrays["step"])
     h.attrs["capacity"] = int(arrays["capacity"])
@@ -131,7 +133,8 @@ def _read_predictor(g) -> dict | None:
     if "predictor" not in g.groups:
         return None
     h = g.groups["predictor"]
-    return {"history": np.array(h["history"][:]), "errors": np.array(h["errors"][:]),
+    return {"history": np.array(h["history"][:]), "newest": np.array(h["newest"][:]),
+            "errors": np.array(h["errors"][:]),
             "step": np.array(float(h.attrs["step"])),
             "capacity": np.array(int(h.attrs["capacity"]))}
 
