@@ -195,3 +195,37 @@ def test_blocks_must_tile_the_unknowns_in_order():
         PeriodicPredictor(1.0, (slice(0, 3), slice(4, 9)))
     with pytest.raises(ValueError, match="consecutive"):
         PeriodicPredictor(1.0, (slice(1, 3), slice(3, 9)))
+
+
+def test_the_checkpoint_group_holds_the_history_by_its_documented_names(tmp_path):
+    """``predictor``: ``history``, ``newest``, ``errors``, attributes ``step`` and
+    ``capacity`` (docs/trajectory-format.md); a checkpoint without the group reads as an
+    empty history."""
+    import h5netcdf
+
+    from flagellum.store.checkpoint import (
+        Checkpoint,
+        read_checkpoint_group,
+        write_checkpoint_group,
+    )
+
+    cfg = _planar(1)
+    grid = FixedSteps.from_config(cfg)
+    stepper = build_stepper(cfg)
+    state = initial_state(cfg)
+    for k in range(1, 50):
+        state, _ = stepper.advance(state, grid.time(k))
+    arrays = stepper.predictor_state()
+    for name, predictor in (("with.nc", arrays), ("without.nc", None)):
+        with h5netcdf.File(tmp_path / name, "w") as f:
+            write_checkpoint_group(f, Checkpoint(state, None, 0.0, True, 1, {}, 0, predictor))
+    with h5netcdf.File(tmp_path / "with.nc", "r") as f:
+        group = f["checkpoint"].groups["predictor"]
+        assert set(group.variables) == {"history", "newest", "errors"}
+        assert int(group.attrs["capacity"]) == 43 and group["history"].shape == (43, 120)
+        back = read_checkpoint_group(f["checkpoint"]).predictor
+    for key in ("history", "newest", "errors", "step", "capacity"):
+        np.testing.assert_array_equal(back[key], arrays[key])
+    with h5netcdf.File(tmp_path / "without.nc", "r") as f:
+        assert "predictor" not in f["checkpoint"].groups
+        assert read_checkpoint_group(f["checkpoint"]).predictor is None
