@@ -176,6 +176,16 @@ class PeriodicPredictor:
         #: its Jacobian sooner: ``Stepper.refresh_after_periodic``)
         self.periodic = False
 
+    def applies(self, step: float) -> bool:
+        """Whether a step of ``step`` can have a periodic guess (``T/h`` a whole number).
+
+        Where it cannot, the caller need not hand the step to :meth:`guess` and
+        :meth:`record` at all: the guess would be the polynomial one, and a later step
+        that applies finds the history broken (its start is not the newest solution) and
+        starts it again.
+        """
+        return steps_per_period(self.period, step) is not None
+
     # -- the history ---------------------------------------------------------
     def _restart(self, solution: np.ndarray, step: float) -> None:
         """Start the history again at the state whose unknowns are ``solution`` (``step``:

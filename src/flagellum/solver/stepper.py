@@ -36,7 +36,7 @@ from flagellum.solver.jacobian import (
     SelfMobility,
     approximate_jacobian,
 )
-from flagellum.solver.predictor import PeriodicPredictor
+from flagellum.solver.predictor import EQUAL_STEP_TOLERANCE, PeriodicPredictor
 from flagellum.solver.residual import StepCoefficients, StepResidual
 from flagellum.state import RodState
 
@@ -377,11 +377,12 @@ class Stepper(HalvingSteps):
 
     @staticmethod
     def _equal_steps(state: RodState, step: float) -> bool:
-        """Whether ``step`` and the three (sub-)steps before it are equal (to 1e-9) and
-        the state holds the third point of the quadratic predictor."""
+        """Whether ``step`` and the three (sub-)steps before it are equal (to
+        :data:`~flagellum.solver.predictor.EQUAL_STEP_TOLERANCE`, 1e-9) and the state holds
+        the third point of the quadratic predictor."""
         if state.earlier_increments is None or state.earlier_constraint_forces is None:
             return False
-        tol = 1e-9 * step
+        tol = EQUAL_STEP_TOLERANCE * step
         return (abs(state.last_step - step) <= tol and abs(state.previous_step - step) <= tol
                 and abs(state.earlier_step - step) <= tol)
 
@@ -398,12 +399,14 @@ class Stepper(HalvingSteps):
             state, step,
             self.driving.moments(state.time + step if self.driving_at_end else state.time),
             self.order)
-        start = self._unknowns(state)
-        frame = np.empty((3, 3))  # the first segment's, in which the predictor keeps steps
-        rotation_matrix(state.quaternions[0], frame)
-        origin = state.positions[0]
-        guess = self.predictor.guess(start, step, self._guess(state, coefficients), frame,
-                                     origin)
+        guess = self._guess(state, coefficients)
+        periodic = self.predictor.applies(step)  # else no bookkeeping (about 15 µs a step)
+        if periodic:
+            start = self._unknowns(state)
+            frame = np.empty((3, 3))  # the first segment's, in which the predictor keeps steps
+            rotation_matrix(state.quaternions[0], frame)
+            origin = state.positions[0]
+            guess = self.predictor.guess(start, step, guess, frame, origin)
         fresh = False
         if self._needs_refresh(coefficients):
             self._refresh(guess, report)
@@ -418,7 +421,8 @@ class Stepper(HalvingSteps):
             self._stale = True
             self.last_failure = result.reason
             return None
-        limit = self.refresh_after_periodic if self.predictor.periodic else self.refresh_after
+        limit = self.refresh_after_periodic if periodic and self.predictor.periodic \
+            else self.refresh_after
         if result.iterations > limit:
             self._stale = True
         x = result.solution
@@ -441,6 +445,7 @@ class Stepper(HalvingSteps):
             earlier_constraint_forces=state.previous_constraint_forces,
             earlier_step=state.previous_step,
         )
-        self.predictor.record(start, self._unknowns(new), step, frame, origin)
+        if periodic:
+            self.predictor.record(start, self._unknowns(new), step, frame, origin)
         return new
 
