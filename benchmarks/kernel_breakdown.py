@@ -13,7 +13,8 @@ z = 1.5 L for the wall), the minimum over samples of many compiled calls of:
   alone and with 8 and 40 Broyden corrections, and ``sgetrs`` with single-precision
   factors alone.
 
-Every time is printed in µs and as a multiple of the floor; ``--output`` writes JSON.
+Every time is printed in µs and as a multiple of the floor, and written as JSON to
+``--output`` (default ``benchmarks/kernel_breakdown.json``, rewritten in place; ``-``: none).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ import argparse
 import json
 import platform
 from datetime import UTC, datetime
+from pathlib import Path
 
 import numba
 import numpy as np
@@ -103,7 +105,8 @@ def breakdown(segments: int) -> dict:
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--segments", type=int, default=50, help="N (default 50)")
-    p.add_argument("--output", default=None, help="write the JSON here")
+    p.add_argument("--output", default=str(Path(__file__).with_name("kernel_breakdown.json")),
+                   help="write the JSON here ('-': nowhere; default %(default)s)")
     args = p.parse_args(argv)
     times = breakdown(args.segments)
     floor = times["floor"]
@@ -111,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{name:>26} {us:8.1f} us {us / floor:6.2f} x floor")
     print(f"{'wall / free assembly':>26} {times['assembly_wall'] / times['assembly_free']:8.2f}"
           f" (authors {times['assembly_wall_authors'] / times['assembly_free_authors']:.2f})")
-    if args.output:
+    if args.output != "-":
         record = {"segments": args.segments, "us": times,
                   "date": datetime.now(UTC).isoformat(timespec="seconds"),
                   "machine": platform.processor() or platform.machine(),

@@ -6,7 +6,8 @@ solver on the same steps; the floors, timed in the same process: one residual ev
 (mobility build plus matrix-vector product, the cost of one Broyden iteration's function
 call) and one LU factorisation of a (6N, 6N) matrix (what the replica adds every step).
 
-Usage: ``PYTHONPATH=src python benchmarks/reference_solver.py [STEPS] [--json OUT]``
+Usage: ``PYTHONPATH=src python benchmarks/reference_solver.py [STEPS] [--json OUT]``; the
+JSON goes to ``benchmarks/reference_solver.json`` (rewritten in place) unless ``--json`` says.
 """
 
 from __future__ import annotations
@@ -58,7 +59,8 @@ def per_step(cfg, warm: int, steps: int) -> tuple[float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("steps", type=int, nargs="?", default=300)
-    ap.add_argument("--json", type=Path)
+    ap.add_argument("--json", type=Path, default=Path(__file__).with_name("reference_solver.json"),
+                    help="where the JSON goes (default %(default)s)")
     args = ap.parse_args()
     base = load_config(CONFIG).to_dict()
     with threadpool_limits(limits=1, user_api="blas"):

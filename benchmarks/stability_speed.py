@@ -7,7 +7,8 @@ solve), the out-of-plane operator J(t) as a matrix, one Radau IIA step of the mo
 the periodic planar orbit, the monodromy (200 steps), and the whole ``stability_point``;
 and, as the floor in the same run, the dense LU factorisation and solve that one Radau IIA
 step cannot avoid (a 3(2N+1) square system with 2N+1 right-hand sides). Prints JSON (CPU
-seconds by ``time.process_time`` and wall seconds) to stdout.
+seconds by ``time.process_time`` and wall seconds) and writes it to
+``benchmarks/stability_speed.json`` (rewritten in place).
 """
 
 from __future__ import annotations
@@ -16,10 +17,14 @@ import json
 import math
 import platform
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.linalg import lu_factor, lu_solve
 from threadpoolctl import threadpool_limits
+
+#: The benchmark's one current result file.
+OUTPUT = Path(__file__).resolve().with_name("stability_speed.json")
 
 
 def timed(fn, repeat: int, warm: bool = True) -> dict:
@@ -72,6 +77,7 @@ def main() -> None:
     floor = out["floor_lu_solve"]["cpu_s"]
     out["radau_step_over_floor"] = out["radau_step"]["cpu_s"] / floor
     print(json.dumps(out, indent=1))
+    OUTPUT.write_text(json.dumps(out, indent=1))
 
 
 if __name__ == "__main__":

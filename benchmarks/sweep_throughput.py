@@ -10,7 +10,8 @@ product at N = 50) before and after, and reports the wall and CPU seconds per po
 part, so such points are left out of the per-point statistics), the per-point CPU
 time over the floor kernel's time (a machine-independent cost), and the projection
 ``points × mean CPU seconds / cores`` for the thesis's two-wavenumber map (418
-points). Results go to ``benchmarks/sweep_throughput.json`` (merged by catalogue name).
+points). Results go to ``benchmarks/sweep_throughput.json`` (merged by catalogue name; the
+catalogue is recorded by its folder name, not by where it lay on the machine).
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ def report(catalogue: Path, wall: float | None, floors: list[float], points: int
         "date": time.strftime("%Y-%m-%dT%H:%MZ", time.gmtime()),
         "machine": f"{os.cpu_count()} cores; load average at the end "
                    f"{os.getloadavg()[0]:.1f}",
-        "catalogue": str(catalogue), "records": len(recs), "points_timed": len(cpu),
+        "catalogue": catalogue.name, "records": len(recs), "points_timed": len(cpu),
         "excluded": list(exclude),
         "sweep_wall_seconds": wall,
         "cpu_seconds_per_point": {"mean": statistics.mean(cpu), "median": statistics.median(cpu),

@@ -10,6 +10,12 @@ timed beside the runs, below).
 
     python benchmarks/targets.py [--tensors swan-brady,authors] [--beats 100]
                                  [--orders 3,2] [--repeats 1] [--baseline SRC]
+                                 [--output benchmarks/targets.jsonl]
+
+The final records (with the floor of the whole session) are also written, one JSON line a
+run, to ``--output``: by default ``benchmarks/targets.jsonl``, the benchmark's one current
+file, rewritten in place (``--output -`` writes nothing). Run files go to a temporary
+folder that is removed at the end; the records name them without it.
 
 ``--baseline SRC`` also runs every workload with the package found in ``SRC`` (put first on
 ``PYTHONPATH``; e.g. the ``src`` of ``git worktree add /tmp/old REV``), alternating with
@@ -46,6 +52,9 @@ from threadpoolctl import threadpool_limits
 from flagellum.bench import floor_kernel
 from flagellum.config import DEFAULT_ORDER
 
+#: The benchmark's one current result file, rewritten in place by every run.
+OUTPUT = Path(__file__).resolve().with_name("targets.jsonl")
+
 WORKLOADS = {
     "S9_A15_k4pi_free": ("[driving]\nS = [0.0, 0.0, 9.0]\nA = [0.0, 0.0, 15.0]\n"
                          "k = [0.0, 0.0, 12.566370614359172]\n"),
@@ -66,6 +75,8 @@ def main() -> int:
                    help="timed runs of each workload; the one of least wall time is kept")
     p.add_argument("--baseline", default=None,
                    help="src folder of another version to time alternately (before/after)")
+    p.add_argument("--output", default=str(OUTPUT),
+                   help="JSON lines of the final records ('-': none; default %(default)s)")
     args = p.parse_args()
     orders = [int(o) for o in args.orders.split(",") if o] or [None]
     beside = Path(sys.executable).with_name("flagellum")
@@ -113,7 +124,8 @@ def main() -> int:
                       "wall_floor_iterations_beside_min": round(ratios[0]),
                       "wall_floor_iterations_beside_median": round(ratios[len(ratios) // 2]),
                       "load": round(os.getloadavg()[0], 2),
-                      "result": stderr.strip().splitlines()[-1]}
+                      # the run's last line, without the temporary folder
+                      "result": stderr.strip().splitlines()[-1].replace(f"{work}{os.sep}", "")}
             records.append(record)
             print(json.dumps(record), flush=True)
     with threadpool_limits(limits=1, user_api="blas"):
@@ -124,6 +136,8 @@ def main() -> int:
         record["wall_floor_iterations"] = round(record["wall_s"] / (floor * 1e-6))
         record["cpu_floor_iterations"] = round(record["cpu_s"] / (floor * 1e-6))
         print(json.dumps(record), flush=True)
+    if args.output != "-":
+        Path(args.output).write_text("".join(json.dumps(r) + "\n" for r in records))
     shutil.rmtree(work)
     return 0
 
