@@ -35,8 +35,8 @@ from dataclasses import asdict, dataclass
 
 import numba
 import numpy as np
-from threadpoolctl import threadpool_limits
 
+from flagellum.blas_threads import one_blas_thread
 from flagellum.config import SimulationConfig
 from flagellum.hydro.rpy import fill_free_space
 from flagellum.simulation import build_stepper, initial_state
@@ -254,33 +254,33 @@ def main(argv: list[str] | None = None) -> int:
               f" {'us/iter':>8} {'floor':>7} {'iter/fl':>7} {'it/step':>8} {'jac/step':>8}"
               f" {'s/beat':>9} {'100b/fl':>9}")
     print(header)
-    with threadpool_limits(limits=1, user_api="blas"):
-        for n in [int(v) for v in args.sizes.split(",")]:
-            for model in args.models.split(","):
-                for domain in args.domains.split(","):
-                    for tensors in args.tensors.split(","):
-                        if model == "rft" and tensors != args.tensors.split(",")[0]:
-                            continue  # tensors only change RPY
-                        pair = []
-                        for kind in ("default", "reference"):
-                            cfg = bench_config(n, model, domain == "wall", tensors, kind)
-                            grid = FixedSteps.from_config(cfg)
-                            if kind == "default":
-                                per_beat = round(cfg.beat_period / grid.step)
-                                warm, window = per_beat, max(1, round(args.beats * per_beat))
-                            else:
-                                warm, window = 20, args.reference_steps
-                            m = measure(cfg, warm, window)
-                            rows.append(m)
-                            pair.append(m)
-                            print(f"{n:>4} {model:>5} {str(m.wall):>5} {tensors:>10} {kind:>9}"
-                                  f" {m.steps_per_beat:>11.0f} {m.us_per_iteration:>8.1f}"
-                                  f" {m.us_floor:>7.1f} {m.iteration_over_floor:>7.2f}"
-                                  f" {m.iterations_per_step:>8.2f} {m.jacobians_per_step:>8.3f}"
-                                  f" {m.seconds_per_beat:>9.3g}"
-                                  f" {m.floor_iterations_per_100_beats:>9.3g}", flush=True)
-                        print(f"     speed-up of default over reference step: "
-                              f"{pair[1].seconds_per_beat / pair[0].seconds_per_beat:.1f}x")
+    one_blas_thread()
+    for n in [int(v) for v in args.sizes.split(",")]:
+        for model in args.models.split(","):
+            for domain in args.domains.split(","):
+                for tensors in args.tensors.split(","):
+                    if model == "rft" and tensors != args.tensors.split(",")[0]:
+                        continue  # tensors only change RPY
+                    pair = []
+                    for kind in ("default", "reference"):
+                        cfg = bench_config(n, model, domain == "wall", tensors, kind)
+                        grid = FixedSteps.from_config(cfg)
+                        if kind == "default":
+                            per_beat = round(cfg.beat_period / grid.step)
+                            warm, window = per_beat, max(1, round(args.beats * per_beat))
+                        else:
+                            warm, window = 20, args.reference_steps
+                        m = measure(cfg, warm, window)
+                        rows.append(m)
+                        pair.append(m)
+                        print(f"{n:>4} {model:>5} {str(m.wall):>5} {tensors:>10} {kind:>9}"
+                              f" {m.steps_per_beat:>11.0f} {m.us_per_iteration:>8.1f}"
+                              f" {m.us_floor:>7.1f} {m.iteration_over_floor:>7.2f}"
+                              f" {m.iterations_per_step:>8.2f} {m.jacobians_per_step:>8.3f}"
+                              f" {m.seconds_per_beat:>9.3g}"
+                              f" {m.floor_iterations_per_100_beats:>9.3g}", flush=True)
+                    print(f"     speed-up of default over reference step: "
+                          f"{pair[1].seconds_per_beat / pair[0].seconds_per_beat:.1f}x")
     result = {"date": time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime()), "machine": machine(),
               "load_average": os.getloadavg()[0], "rows": [asdict(r) for r in rows]}
     if args.output:

@@ -27,8 +27,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
+from flagellum.blas_threads import one_blas_thread
 from flagellum.config import ConfigError, SimulationConfig
 from flagellum.cosserat.setup import build_cosserat_stepper, clamp_base, cosserat_initial_state
 from flagellum.cosserat.solver import CosseratState
@@ -411,17 +411,18 @@ def run(
 
     Notes
     -----
-    BLAS is limited to one thread for the run: the solver's dense algebra is on
-    (6N, 6N) matrices, for which threads only cost time (50x slower with a loaded
-    machine), and sweeps run one simulation per core.
+    BLAS is set to one thread for the process (:mod:`flagellum.blas_threads`): the
+    solver's dense algebra is on (6N, 6N) matrices, for which threads only cost time
+    (50x slower with a loaded machine), sweeps run one simulation per core, and the last
+    digits of a run must not depend on where it ran.
     """
     if path is not None and not resume and not force and Path(path).exists():
         raise OutputExistsError(
             f"{path} already exists: pass force=True to replace it with a new run, or "
             "resume=True to continue it (flagellum simulate: --force / --resume)"
         )
-    with threadpool_limits(limits=1, user_api="blas"):
-        return _run(cfg, path, resume=resume, progress=progress, commit_interval=commit_interval)
+    one_blas_thread()
+    return _run(cfg, path, resume=resume, progress=progress, commit_interval=commit_interval)
 
 
 def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:

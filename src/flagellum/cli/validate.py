@@ -66,12 +66,11 @@ def validate_command(
         if figure.suffix.lower() != ".png":
             fail(f"figure {figure} must end in .png; got suffix {figure.suffix!r}", code=2)
         check_output(figure, force=force)
-    from threadpoolctl import threadpool_limits
-
+    from flagellum.blas_threads import one_blas_thread
     from flagellum.validation import run_validation
 
-    with threadpool_limits(limits=1, user_api="blas"):
-        result = run_validation(name)
+    one_blas_thread()
+    result = run_validation(name)
     if figure is not None:
         from flagellum.validation.figures import validation_figure
 

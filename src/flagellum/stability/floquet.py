@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg import lu_factor, lu_solve
-from threadpoolctl import threadpool_limits
 
+from flagellum.blas_threads import one_blas_thread
 from flagellum.planar.orbit import PeriodicOrbit
 from flagellum.stability.linear import OutOfPlaneOperator, rigid_modes
 
@@ -79,9 +79,9 @@ def monodromy(orbit: PeriodicOrbit, steps: int = 200) -> Monodromy:
     phi[0] = np.eye(size)
     eye = np.eye(size)
     block = np.empty((3 * size, 3 * size))
-    with threadpool_limits(limits=1, user_api="blas"):  # small matrices: threads only cost
-        for k in range(steps):
-            _radau_step(op, orbit, times[k], h, phi[k], eye, block, phi[k + 1])
+    one_blas_thread()  # small matrices: threads only cost
+    for k in range(steps):
+        _radau_step(op, orbit, times[k], h, phi[k], eye, block, phi[k + 1])
     return Monodromy(times, phi)
 
 

@@ -9,8 +9,8 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from threadpoolctl import threadpool_limits
 
+from flagellum.blas_threads import one_blas_thread
 from flagellum.config import ConfigError, SimulationConfig
 from flagellum.planar.model import planar_rod
 from flagellum.planar.orbit import periodic_orbit
@@ -116,13 +116,13 @@ def stability_point(cfg: SimulationConfig, beats: int = 5, steps: int = 200,
         raise ConfigError("[driving] S: the driving along d3 needs S > 0 (the beat's period "
                           f"is 2π/ω); got S = {cfg.driving.S[2]!r}.", "[driving] S")
     started = time.perf_counter()
+    one_blas_thread()  # the whole point, so its digits never depend on the executor
     rod = planar_rod(cfg)
-    with threadpool_limits(limits=1, user_api="blas"):
-        orbit = periodic_orbit(rod)
-        mono = monodromy(orbit, int(steps))
-        spec: FloquetSpectrum = floquet_spectrum(orbit, mono)
-        y0 = thesis_perturbation(rod, orbit.state(orbit.start).angle, seed=seed)
-        hist = norm_history(orbit, mono, y0, int(beats))
+    orbit = periodic_orbit(rod)
+    mono = monodromy(orbit, int(steps))
+    spec: FloquetSpectrum = floquet_spectrum(orbit, mono)
+    y0 = thesis_perturbation(rod, orbit.state(orbit.start).angle, seed=seed)
+    hist = norm_history(orbit, mono, y0, int(beats))
     _, n1, n2 = hist
     both = np.hypot(n1, n2)
     lead = spec.leading

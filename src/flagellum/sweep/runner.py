@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from flagellum.blas_threads import one_blas_thread
 from flagellum.store import remove_run
 from flagellum.sweep.catalogue import build_table, counts, write_spec, write_table
 from flagellum.sweep.execute import default_workers, run_dask, run_local, run_serial
@@ -120,6 +121,9 @@ def run_sweep(sweep: Sweep, *, workers: int | None = None, serial: bool = False,
     except OSError as exc:
         raise CatalogueError(f"cannot write the catalogue {sweep.catalogue}: {exc}") from exc
     tasks = plan(sweep, points, retry_failed)
+    # set from this (the main) thread before any executor starts: an in-process Dask
+    # worker's threads then compute on one BLAS thread as the serial backend does
+    one_blas_thread()
     if retry_failed:
         rows = build_table(sweep, points)
     c = counts(rows)

@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from flagellum.blas_threads import one_blas_thread
 from flagellum.stops import stop_reason
 from flagellum.store import read_run, remove_run, run_status
 
@@ -185,6 +186,9 @@ def perform(task: RunTask) -> dict[str, Any]:
     analysis. Only an interruption (KeyboardInterrupt) leaves no record.
     """
     start, cpu = time.perf_counter(), time.thread_time()
+    # BLAS on one thread (flagellum.blas_threads): the record is then bitwise the same
+    # whether made serially, on local processes or on Dask threads
+    one_blas_thread()
     with _run_lock(task.catalogue, task.key):
         old = read_record(task.catalogue, task.key)
         if old is not None and old.get("skip_cycles") == task.skip_cycles:
