@@ -1,6 +1,6 @@
 """Cost of ``[solver] method = "reference"`` per step, against floor kernels of the same run.
 
-The replica of the published solver (``docs/rolling-artefact.md``) at S = 5, A = 5, k = 2π,
+The replica of the published solver (``docs/reports/rolling-artefact.md``) at S = 5, A = 5, k = 2π,
 tolerance 1e-6, dt = μΔL⁴/K_B, after its start-up (steps 200 … 200 + STEPS), and our own
 solver on the same steps; the floors, timed in the same process: one residual evaluation
 (mobility build plus matrix-vector product, the cost of one Broyden iteration's function

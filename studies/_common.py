@@ -1,8 +1,8 @@
 """What the studies share: where they write, how they read a run file, one d3-driven setup.
 
 Studies are scripts that answer a question about the physics and record the answer
-(JSON, PNG) in ``docs/`` or beside themselves; speed and accuracy measurements live in
-``benchmarks/``. Run them from the repository root as modules, e.g.
+(JSON, PNG) in ``docs/reports/<topic>/``, beside the report that discusses it; speed and
+accuracy measurements live in ``benchmarks/``. Run them from the repository root as modules, e.g.
 ``python -m studies.thesis_labels --help``, so that ``studies`` is a package and they
 import each other (and this module) without touching ``sys.path``.
 """
@@ -19,8 +19,15 @@ import numpy as np
 #: The repository root (this file is ``studies/_common.py``).
 ROOT = Path(__file__).resolve().parents[1]
 
-#: Where the thesis-label studies record their results (JSON, PNG, configurations).
-THESIS_LABELS = ROOT / "docs" / "thesis_labels"
+#: The research reports and, one folder per topic beside each, the results the studies
+#: write (each folder's README names the script that writes its files).
+REPORTS = ROOT / "docs" / "reports"
+
+#: Where the thesis-label studies record their results (JSON, PNG).
+THESIS_LABELS = REPORTS / "thesis_labels"
+
+#: Where the linear stability studies (``studies/stability/``) record their results.
+STABILITY = REPORTS / "stability"
 
 #: Frames saved per beat by the stability and continuation studies (``[output] per_beat``).
 PER_BEAT = 20

@@ -6,7 +6,7 @@
 
 The thesis labels S = 5, A = 5, k = 2π rolling-planar (fig. 4.7(b)); from the straight
 rod our simulations give a planar beat there, with the out-of-plane perturbation gone
-within one beat (docs/thesis-labels.md). A rolling branch that coexists with the planar
+within one beat (docs/reports/thesis-labels.md). A rolling branch that coexists with the planar
 one (a subcritical one, reached only from a large perturbation) would explain that. So
 this starts a rod at a parameter pair where the beat is three-dimensional and walks the
 parameters step by step to (5, 5), each stage starting from the last frame of the
@@ -18,7 +18,7 @@ the second half of each stage with ``flagellum.analysis.analyze``. Run files go 
 Paths: A: (7, 18) → (7, 14) → (7, 10) → (7, 7) → (7, 5) → (6, 5) → (5, 5) (the
 rolling-planar beat of thesis fig. 7.3 down in A, then in S); B: (5, 18) → (5, 15) →
 (5, 12) → (5, 10) → (5, 8) → (5, 6) → (5, 5) (down in A at S = 5). Results go to
-``docs/thesis_labels/continuation.json``.
+``docs/reports/thesis_labels/continuation.json``.
 """
 
 from __future__ import annotations

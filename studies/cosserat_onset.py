@@ -1,4 +1,4 @@
-"""Onset of spontaneous beating of the sliding-controlled Cosserat rod (docs/cosserat.md).
+"""Onset of spontaneous beating of the sliding-controlled Cosserat rod (docs/reports/cosserat.md).
 
 Planar, RFT, shear stiffness 1e6 K_B/L², a_t = 0.1 L, ᾱ = 0.01, β = 0: the activity is
 the differential gain γ̄. For free and clamped bases and N segments: the leading

@@ -1,6 +1,6 @@
 """How much motion does the reference solver's acceptance test leave unresolved?
 
-    python -m studies.reference_tolerance   # -> docs/thesis_labels/reference_tolerance.json
+    python -m studies.reference_tolerance   # -> docs/reports/thesis_labels/reference_tolerance.json
     python -m studies.reference_tolerance --dynamics   # + runs at the reference dt (~10 min)
 
 The authors' solver steps with dt = μΔL⁴/K_B (1.6e-7 for the thesis's filament) and

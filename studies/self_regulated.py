@@ -1,7 +1,7 @@
 """The self-regulated flagellum of thesis ch. 8 against viscosity and near a wall.
 
 Reads a filled catalogue of ``examples/sweeps/self-regulated-viscosity.toml`` or
-``self-regulated-wall.toml`` (the sliding-controlled Cosserat rod, docs/cosserat.md) and
+``self-regulated-wall.toml`` (the sliding-controlled Cosserat rod, docs/reports/cosserat.md) and
 tables, per run, what the sweep's analysis says (beat type, measured beat frequency,
 swimming speed, out-of-plane extent) beside what only the Cosserat run file holds: the
 amplitude of the sliding Δ and of the motors' force over the analysed beats. The

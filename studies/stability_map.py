@@ -9,7 +9,7 @@ The thesis labels S = 5, A = 5, k = 2π rolling-planar (fig. 4.7(b)), and puts t
 rolling-planar region of its k = 2π phase map (fig. 4.12) at S ≈ 2-3, A ≈ 5-10
 (ch. 6) with rolling-planar also at S = 2, A = 5 (fig. 7.8(a)); it calls S = 7,
 A = 5 planar (fig. 4.7(a)). Our 150-beat run at S = 5, A = 5 is planar (see
-docs/thesis-labels.md). This maps the neighbourhood: for every (S, A) it simulates
+docs/reports/thesis-labels.md). This maps the neighbourhood: for every (S, A) it simulates
 ``--beats`` beat cycles from the straight rod with seeded tilts of ``--perturbation``
 rad (default 1e-4: σ3/L starts near 1e-6, well above the solver's noise floor of
 about 5e-9) and the default step, records the out-of-plane extent σ3/L of the
@@ -17,13 +17,13 @@ centred centreline per beat (median over the beat), fits its exponential growth
 rate (per beat) while it is between 2e-8 and 1e-3, and classifies the last
 ``--beats - --skip`` cycles with ``flagellum.analysis.analyze``.
 
-Results go to ``docs/thesis_labels/stability_map.json`` (merged, keyed
-``tensors/kKπ/S/A``) and ``docs/thesis_labels/stability_map.png`` (one panel per
+Results go to ``docs/reports/thesis_labels/stability_map.json`` (merged, keyed
+``tensors/kKπ/S/A``) and ``docs/reports/thesis_labels/stability_map.png`` (one panel per
 coupling and wavenumber); trajectories to ``out/stability_map/``.
 
 The same grid is now also a sweep file, ``src/flagellum/examples/sweeps/stability-map.toml``
 (``flagellum sweep`` it, then ``flagellum phasemap --growth``; docs/sweeps.md); this script
-stays as the record of how ``docs/thesis_labels/stability_map.json`` was made.
+stays as the record of how ``docs/reports/thesis_labels/stability_map.json`` was made.
 """
 
 from __future__ import annotations

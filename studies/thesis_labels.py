@@ -9,16 +9,21 @@
 
 For each case of the thesis (ch. 4 figs. 4.7, 4.10, 4.11; ch. 7 figs. 7.1-7.3) and for
 each coupling (``tensors = "authors"``, what the thesis used, and the correct default
-``"swan-brady"``) this writes the TOML configuration to ``docs/thesis_labels/configs/``,
+``"swan-brady"``) this reads the case's shipped example configuration (the one home of the
+thesis configurations: ``examples/thesis_ch4/<case>.toml``; the wall cases from
+``examples/wall/planar_S9_A12.toml`` at the default BDF3 and the case's start height),
+overrides in code what the run varies (tensors, beat cycles, the diagnostic perturbation
+and steps per beat), writes the resulting TOML beside the run in ``out/thesis_labels/``,
 runs ``flagellum simulate`` (default filament N = 50, a = 0.01, ΔL = 0.02, default
 time step, perturbation 1e-6 seed 0, RPY hydrodynamics, ``[output] per_beat = 20``),
 analyses it with ``flagellum analyze --json --skip-cycles SKIP`` and
 ``flagellum plot``, and records the label, its confidence, the deciding numbers, the
 wall time and the growth of the out-of-plane extent over time in
-``docs/thesis_labels/summary.json`` (merged with what is already there, keyed by
+``docs/reports/thesis_labels/summary.json`` (merged with what is already there, keyed by
 ``case/tensors/beats``). Runs go two at a time, each on one thread. Trajectories
-(.nc) go to ``out/thesis_labels/`` (gitignored); small PNGs to ``docs/thesis_labels/``.
-The run is the issue's acceptance check; docs/thesis-labels.md discusses the results.
+(.nc) go to ``out/thesis_labels/`` (gitignored); small PNGs to ``docs/reports/thesis_labels/``.
+The run is the issue's acceptance check; docs/reports/thesis-labels.md discusses the results.
+``--dry-run`` prints the configurations it would run and exits.
 """
 
 from __future__ import annotations
@@ -31,16 +36,18 @@ import subprocess
 import sys
 import tempfile
 import time
+import tomllib
 from concurrent.futures import ThreadPoolExecutor
+from importlib.resources import files
 from pathlib import Path
 
 import numpy as np
+import tomli_w
 
 from flagellum.store import remove_run
 from studies._common import ROOT, THESIS_LABELS, load_results, read_run, runs_dir
 
 DOCS = THESIS_LABELS
-CONFIGS = DOCS / "configs"
 SUMMARY = DOCS / "summary.json"
 BIN = Path(sys.executable).parent
 TWO_PI = 2.0 * math.pi
@@ -75,6 +82,21 @@ CASES: dict[str, tuple[str, float, float, float, float | None, str]] = {
 }
 TENSORS = ("authors", "swan-brady")
 
+#: The shipped examples, the one home of the thesis configurations (``examples/`` of a
+#: source checkout links to them).
+EXAMPLES = files("flagellum") / "examples"
+
+
+def example_for(case: str) -> tuple[str, dict]:
+    """The shipped example a case starts from (``examples/``-relative) and what the case
+    sets on top of it beyond the run's own settings: the free-space cases are
+    ``thesis_ch4/<case>.toml`` as shipped; the wall cases are the wall recipe of figs.
+    7.1-7.3 at the default scheme (its ``order = 2`` left out) and the case's start height."""
+    if CASES[case][4] is None:
+        return f"thesis_ch4/{case}.toml", {}
+    return "wall/planar_S9_A12.toml", {"time.order": None, "fluid.wall_height": CASES[case][4],
+                                       "initial.seed": 0}
+
 
 def variant_name(perturbation: float = 1e-6, steps_per_beat: int | None = None) -> str:
     """'' for the issue's settings, else e.g. 'p0.01' or 'spb400' (diagnostic runs)."""
@@ -91,6 +113,33 @@ def run_name(case: str, tensors: str, beats: int, variant: str = "") -> str:
     )
 
 
+def overrides(
+    case: str,
+    tensors: str,
+    beats: int,
+    perturbation: float = 1e-6,
+    steps_per_beat: int | None = None,
+) -> dict:
+    """``section.key -> value`` set on the case's example (None: the key left out)."""
+    out = dict(example_for(case)[1])
+    out["fluid.tensors"] = tensors
+    out["time.beat_cycles"] = beats
+    if perturbation != 1e-6:
+        out["initial.perturbation"] = perturbation
+    if steps_per_beat is not None:
+        out["time.steps_per_beat"] = steps_per_beat
+    return out
+
+
+def config_source(case: str, tensors: str, beats: int, perturbation: float = 1e-6,
+                  steps_per_beat: int | None = None) -> str:
+    """Where a run's configuration comes from, as the summary records it."""
+    changes = ", ".join(f"{key} = {'(left out)' if value is None else json.dumps(value)}"
+                        for key, value in overrides(case, tensors, beats, perturbation,
+                                                    steps_per_beat).items())
+    return f"examples/{example_for(case)[0]} with {changes}"
+
+
 def config_toml(
     case: str,
     tensors: str,
@@ -98,20 +147,22 @@ def config_toml(
     perturbation: float = 1e-6,
     steps_per_beat: int | None = None,
 ) -> str:
+    """The TOML of one run: the shipped example with the run's overrides."""
     _, s, a, k, wall, where = CASES[case]
-    wall_line = "" if wall is None else f"wall_height = {wall!r}\n"
-    return (
-        f"# thesis {where}: S = {s}, A = {a}, k = {k / math.pi:g}π, driven along d3;\n"
-        f"# written by studies/thesis_labels.py\n"
-        "[filament]\nsegments = 50\nradius = 0.01\nspacing = 0.02\n\n"
-        f'[fluid]\nmodel = "rpy"\ntensors = "{tensors}"\n{wall_line}\n'
-        f"[driving]\nS = [0.0, 0.0, {float(s)!r}]\nA = [0.0, 0.0, {float(a)!r}]\n"
-        f"k = [0.0, 0.0, {k!r}]\n\n"
-        f"[time]\nbeat_cycles = {beats}\n"
-        + ("" if steps_per_beat is None else f"steps_per_beat = {steps_per_beat}\n")
-        + f"\n[initial]\nperturbation = {perturbation!r}\nseed = 0\n\n"
-        "[output]\nper_beat = 20\n"
-    )
+    cfg = tomllib.loads((EXAMPLES / example_for(case)[0]).read_text())
+    for key, value in overrides(case, tensors, beats, perturbation, steps_per_beat).items():
+        section, _, name = key.partition(".")
+        if value is None:
+            cfg.get(section, {}).pop(name, None)
+        else:
+            cfg.setdefault(section, {})[name] = value
+    driving = cfg["driving"]
+    if (driving["S"][2], driving["A"][2], driving["k"][2]) != (s, a, k):
+        raise ValueError(f"{example_for(case)[0]} does not drive the case {case}")
+    return (f"# thesis {where}: S = {s}, A = {a}, k = {k / math.pi:g}π, driven along d3;\n"
+            f"# written by studies/thesis_labels.py from "
+            f"{config_source(case, tensors, beats, perturbation, steps_per_beat)}\n"
+            + tomli_w.dumps(cfg))
 
 
 def out_of_plane_history(path: Path, per_beat: int = 20) -> dict:
@@ -191,7 +242,7 @@ def one_run(
 ) -> dict:
     variant = variant_name(perturbation, steps_per_beat)
     name = run_name(case, tensors, beats, variant)
-    cfg_path = CONFIGS / f"{name}.toml"
+    cfg_path = runs_dir("thesis_labels") / f"{name}.toml"
     cfg_path.write_text(config_toml(case, tensors, beats, perturbation, steps_per_beat))
     nc = runs_dir("thesis_labels") / f"{name}.nc"
     env = dict(os.environ)
@@ -226,7 +277,7 @@ def one_run(
         "A": a,
         "k_over_pi": k / math.pi,
         "wall_height_start": wall,
-        "config": str(cfg_path.relative_to(ROOT)),
+        "config": config_source(case, tensors, beats, perturbation, steps_per_beat),
         "simulation_wall_time_s": wall_time,
         "simulation_error": sim_error,
         # beats per viscoelastic time μL⁴/K_B: ω T_ve = S⁴, i.e. S⁴/2π cycles
@@ -344,7 +395,7 @@ def overview_figure(summary: dict) -> None:
 
 
 def markdown_table(summary: dict) -> str:
-    """The case × tensors table of docs/thesis-labels.md, from the summary."""
+    """The case × tensors table of docs/reports/thesis-labels.md, from the summary."""
 
     def num(x, fmt=".3g"):
         return "–" if x is None else format(x, fmt)
@@ -409,9 +460,16 @@ def main() -> None:
     parser.add_argument(
         "--table", action="store_true", help="print the markdown table of the summary and exit"
     )
+    parser.add_argument(
+        "--dry-run", action="store_true", help="print the configurations to be run and exit"
+    )
     args = parser.parse_args()
 
-    CONFIGS.mkdir(parents=True, exist_ok=True)
+    if args.dry_run:
+        for c in args.cases:
+            for t in args.tensors:
+                print(config_toml(c, t, args.beats, args.perturbation, args.steps_per_beat))
+        return
     summary = load_results(SUMMARY)
     if args.table:
         print(markdown_table(summary))

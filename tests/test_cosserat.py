@@ -1,4 +1,4 @@
-"""The shearable Cosserat rod of chapter 8 against its known limits (docs/cosserat.md).
+"""The shearable Cosserat rod of chapter 8 against its known limits (docs/reports/cosserat.md).
 
 * Stiff shear and the prescribed moment: one beat at S = 9, A = 15, k = 4π (RFT, no
   perturbation) stays within 10⁻³ L of the Kirchhoff rod at every step, and the

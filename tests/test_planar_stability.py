@@ -1,4 +1,4 @@
-"""Stability of the planar beat at k = 2π (docs/thesis-labels.md, benchmarks/k2pi_map.py).
+"""Stability of the planar beat at k = 2π (docs/reports/thesis-labels.md, benchmarks/k2pi_map.py).
 
 At S = 5, A = 5 (the thesis's rolling-planar example, fig. 4.7(b)) the planar beat of
 the model is strongly stable: an out-of-plane perturbation falls by two orders of

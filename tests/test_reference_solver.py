@@ -119,11 +119,11 @@ def test_method_key():
 #: file ended 2.0e-7 / 3.7e-6 away on one development machine and 3.0e-8 / 3.5e-7 on
 #: another (OpenBLAS "SkylakeX" kernels, 2026-12-16), and 6.2e-9 / 9.3e-8 with the default
 #: BLAS threads (studies/rolling/oracle_agreement.py): the limit sits at the level to which
-#: this iteration amplifies rounding (docs/rolling-artefact.md).
+#: this iteration amplifies rounding (docs/reports/rolling-artefact.md).
 WALL_ROUNDING = pytest.mark.xfail(strict=False, reason=(
     "rounding: every iteration count matches, but the wall file ends 2.0e-7 / 3.7e-6 away "
     "on some machines' BLAS kernels (3.0e-8 / 3.5e-7 on others): the 1e-7 limit sits at "
-    "the level to which this iteration amplifies rounding (docs/rolling-artefact.md)"))
+    "the level to which this iteration amplifies rounding (docs/reports/rolling-artefact.md)"))
 
 
 @pytest.mark.slow
@@ -155,7 +155,7 @@ def test_long_file_start_is_the_published_solvers(name, shared_reference_dir):
     "replicas that differ only in the summation order of the Broyden corrections differ "
     "from each other as much as from the file from about step 6 on and take different "
     "iteration counts from step 13 on (studies/rolling/rounding_sensitivity.py, "
-    "docs/rolling-artefact.md); measured on the dt = 1.6e-7 file: 55.6 % of the counts, "
+    "docs/reports/rolling-artefact.md); measured on the dt = 1.6e-7 file: 55.6 % of the counts, "
     "2.7e-4 in position over 3,000 steps"))
 def test_long_s5_file_in_full_as_the_issue_asks(shared_reference_dir):
     """The issue's limits on the 3,000-step S = 5 file: 90 % of the counts, 1e-5 / 1e-4."""

@@ -186,7 +186,7 @@ def test_rft_swimmer_does_not_approach_the_wall_while_rpy_does(tmp_path):
     """Thesis sec. 7.2 / fig. 7.4: with wall RFT a planar swimmer parallel to the wall
     neither descends nor tilts; with RPY it pitches towards the wall and descends (the
     start of accumulation; the full run to 0.2-0.3 L takes thousands of beats, see
-    docs/wall.md)."""
+    docs/reports/wall.md)."""
     heights = {}
     for model in ("rft", "rpy"):
         cfg = SimulationConfig(driving={"S": [0, 0, 9.0], "A": [0, 0, 12.0]},

@@ -3,7 +3,7 @@
 Prints every 250 steps (and at the end) the fraction of steps so far on which
 ``method = "reference"`` took the file's number of Broyden iterations and the largest
 position difference, then the largest position and quaternion differences over the file.
-(``studies/rolling/results/long_files_vs_oracle.txt`` holds its output for the long
+(``docs/reports/rolling_artefact/long_files_vs_oracle.txt`` holds its output for the long
 files, from the same computation.)
 
 Usage: ``PYTHONPATH=src python studies/rolling/oracle_agreement.py NAME [STEPS]``

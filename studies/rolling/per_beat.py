@@ -100,7 +100,7 @@ def per_beat(path: Path, labels: bool = True) -> dict:
             row["label"] = rep["beat_type"]
             row["label_reason"] = rep["beat_type_reason"]
         beats.append(row)
-    return {"file": str(path), "status": status, "steps": steps, "period": period,
+    return {"file": Path(path).name, "status": status, "steps": steps, "period": period,
             "unconverged_steps": int(unconverged.sum()), "beats": beats}
 
 

@@ -5,10 +5,10 @@
     python studies/stability/linear_map.py --figure-only
 
 For every (S, A) it calls :func:`flagellum.stability.stability_point` (RFT, the default
-filament) and merges the JSON dictionary into ``studies/stability/linear_map.json`` (keyed
+filament) and merges the JSON dictionary into ``docs/reports/stability/linear_map.json`` (keyed
 ``rft/kKπ/S/A/steps``) after each point, so an interrupted map keeps what it has; the figure
-``studies/stability/linear_map.png`` marks each point stable or unstable with ``|μ|`` and,
-where ``docs/thesis_labels/stability_map.json`` has it, the nonlinear RPY run's growth rate
+``docs/reports/stability/linear_map.png`` marks each point stable or unstable with ``|μ|`` and,
+where ``docs/reports/thesis_labels/stability_map.json`` has it, the nonlinear RPY run's growth rate
 per beat (``studies/stability_map.py``). Stand-in for ``flagellum sweep`` (issue 9),
 which is not on this branch.
 """
@@ -18,12 +18,12 @@ from __future__ import annotations
 import argparse
 import json
 import math
-from pathlib import Path
 
-HERE = Path(__file__).resolve().parent
-RESULTS = HERE / "linear_map.json"
-FIGURE = HERE / "linear_map.png"
-NONLINEAR = HERE.parents[1] / "docs" / "thesis_labels" / "stability_map.json"
+from studies._common import STABILITY, THESIS_LABELS
+
+RESULTS = STABILITY / "linear_map.json"
+FIGURE = STABILITY / "linear_map.png"
+NONLINEAR = THESIS_LABELS / "stability_map.json"
 
 
 def key(s: float, a: float, k_over_pi: float, steps: int) -> str:

@@ -8,7 +8,7 @@ the straight rod (``flagellum.simulate``, RFT or free-space RPY, the driving at 
 end, 20 frames a beat), compared over the 3D run's last beat on the joint curvature Ω3(s, t) (the 3D
 strains from the quaternions, :func:`flagellum.rod.kirchhoff.joint_strains`):
 ``max |Ω3_3D − Ω3_planar| / max |Ω3_planar|``, and the largest out-of-plane position of the
-3D run. Results merge into ``studies/stability/planar_vs_3d.json``.
+3D run. Results merge into ``docs/reports/stability/planar_vs_3d.json``.
 """
 
 from __future__ import annotations
@@ -17,12 +17,12 @@ import argparse
 import json
 import math
 import time
-from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
-RESULTS = HERE / "planar_vs_3d.json"
+from studies._common import STABILITY
+
+RESULTS = STABILITY / "planar_vs_3d.json"
 PER_BEAT = 20
 
 

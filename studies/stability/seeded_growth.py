@@ -26,8 +26,8 @@ RPY with ``--model rpy``, whose multiplier comes from the run's own ``stability_
   growth here, so this is the looser comparison.
 
 Both against ``ln |μ|`` of the leading Floquet multiplier from
-``studies/stability/linear_map.json`` (computed if missing). Results merge into
-``studies/stability/seeded_growth.json``; run files go to ``runs/seeded``
+``docs/reports/stability/linear_map.json`` (computed if missing). Results merge into
+``docs/reports/stability/seeded_growth.json``; run files go to ``runs/seeded``
 (or ``--runs``).
 """
 
@@ -41,9 +41,9 @@ from pathlib import Path
 
 import numpy as np
 
-HERE = Path(__file__).resolve().parent
+from studies._common import STABILITY
 
-RESULTS = HERE / "seeded_growth.json"
+RESULTS = STABILITY / "seeded_growth.json"
 
 
 def seeded_rate(s: float, a: float, beats: int, skip: int, runs: Path,

@@ -5,13 +5,13 @@
         [--nonlinear MAP_CATALOGUE ...] [--json OUT.json] [--figure OUT.png]
 
 Reads each catalogue's ``runs.csv`` (one column per key of ``flagellum stability --json``),
-keeps the finished points, and writes (by default ``studies/stability/sweep_maps.json``
+keeps the finished points, and writes (by default ``docs/reports/stability/sweep_maps.json``
 and ``.png``):
 
 * per point: S, A, k, model, the leading multiplier's modulus and argument, ln|μ| a
   beat, the verdict, the thesis's 5-beat norm growth, the wall and CPU seconds, and the
   label and growth rate per beat of our nonlinear 3D RPY run at the same point where
-  ``docs/thesis_labels/stability_map.json`` has one;
+  ``docs/reports/thesis_labels/stability_map.json`` has one;
 * with ``--nonlinear``: for every nonlinear (simulated) sweep catalogue given, its label
   at each point of the linear map, and a summary per wavenumber: the verdict against
   the label (stable/unstable × planar/three-dimensional/undetermined), for each S the
@@ -34,12 +34,12 @@ from pathlib import Path
 from typing import Any
 
 from flagellum.sweep.catalogue import read_table
+from studies._common import STABILITY, THESIS_LABELS
 from studies.thesis_maps import THREE_D, beat_grid
 
-HERE = Path(__file__).resolve().parent
-RESULTS = HERE / "sweep_maps.json"
-FIGURE = HERE / "sweep_maps.png"
-NONLINEAR = HERE.parents[1] / "docs" / "thesis_labels" / "stability_map.json"
+RESULTS = STABILITY / "sweep_maps.json"
+FIGURE = STABILITY / "sweep_maps.png"
+NONLINEAR = THESIS_LABELS / "stability_map.json"
 
 
 def _key(s: float, a: float, k_over_pi: float) -> tuple[float, float, float]:

@@ -163,7 +163,7 @@ class Section(Frozen):
 class FilamentConfig(Section):
     """``[filament]``: geometry (length) and elasticity (force × length²) of the rod, and
     which rod: the Kirchhoff rod, or the shearable Cosserat rod of chapter 8
-    (``docs/cosserat.md``) with its shear stiffness (force) and axoneme diameter (length),
+    (``docs/reports/cosserat.md``) with its shear stiffness (force) and axoneme diameter (length),
     and, for that rod, a ``base`` that is ``"free"`` (a swimmer) or ``"clamped"`` (its
     first segment held where it starts, as a basal body fixed to a pipette).
     The rules between these and ``[axoneme]`` are the whole configuration's

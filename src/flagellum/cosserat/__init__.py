@@ -1,4 +1,4 @@
-"""The shearable, self-regulated flagellum of thesis chapter 8 (see ``docs/cosserat.md``).
+"""The shearable, self-regulated flagellum of thesis chapter 8 (see ``docs/reports/cosserat.md``).
 
 :mod:`flagellum.rod.cosserat` holds the discrete rod (geometry, shear, internal forces,
 sliding); :mod:`flagellum.cosserat.axoneme` the PID sliding control of eq. 8.15;

@@ -22,7 +22,7 @@ Two independent routes to the Hopf bifurcation of the quiescent straight rod:
 
 Camalet & Jülicher's ``χ`` is, with their sign of the motor force, ``−χ̃`` (their
 ``f = −χ Δ`` and our ``f^a = χ̃ Δ`` act with opposite signs in the moment balance); their
-``κ, a, ξ⊥`` are our ``K_B, a_t, ζ⊥``. See ``docs/cosserat.md``.
+``κ, a, ξ⊥`` are our ``K_B, a_t, ζ⊥``. See ``docs/reports/cosserat.md``.
 """
 
 from __future__ import annotations

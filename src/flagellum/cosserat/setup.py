@@ -17,7 +17,7 @@ from flagellum.rod.kirchhoff import RodParameters
 #: Stiffness of the clamp of ``[filament] base = "clamped"``: the first segment's centre
 #: is tethered with ``CLAMP_TRANSLATION K_B / L³`` (force / length) and its frame with
 #: ``CLAMP_ROTATION K_B / L`` (force × length / rad): 100 times the tether of the onset
-#: study (``docs/cosserat.md``), so that the base moves by about 2e-4 L under a
+#: study (``docs/reports/cosserat.md``), so that the base moves by about 2e-4 L under a
 #: prescribed beat of A = 15 at S = 3 (a free base: 0.15 L in a quarter beat).
 CLAMP_TRANSLATION: float = 1e6
 CLAMP_ROTATION: float = 1e5

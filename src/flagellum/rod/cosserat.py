@@ -2,7 +2,7 @@
 
 Thesis chapter 8 (eqs. 8.1–8.16, 8.21–8.29), discretised so that the rod of
 :mod:`flagellum.rod.kirchhoff` is its exact limit of infinite shear stiffness
-(the derivation and the reasons for each choice are in ``docs/cosserat.md``):
+(the derivation and the reasons for each choice are in ``docs/reports/cosserat.md``):
 
 * segments ``n = 1 … N`` carry orientations ``q1_n`` (material frame
   ``(d1, d2, d3)_n``, columns of ``R(q1_n)``), exactly as the Kirchhoff rod;

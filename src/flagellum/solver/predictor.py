@@ -20,7 +20,7 @@ tolerance (whose noise the history carries), 20 beats in, this guess of ``u`` is
 times closer than the quadratic extrapolation of the last three steps (``Stepper._guess``,
 whose error comes from the tip's fast harmonics) on the planar beat S = 9, A = 15,
 k = 4π, 2·10⁵ times on the rolling beat S = 5, A = 18, k = 2π and 130 times on the helical
-beat S = 12, A = 15, k = 4π (``benchmarks/README.md``, ninth session). A complex beat
+beat S = 12, A = 15, k = 4π (``CHANGELOG.md``, ninth session). A complex beat
 (S = 15, A = 20, k = 4π) repeats in no such frame, and no beat repeats in its transient.
 
 So :class:`PeriodicPredictor` keeps the last ``P + 3`` solutions of a run of equal steps,

@@ -19,7 +19,7 @@ the body mobility is ``N = (Kᵀ M_b⁻¹ K)⁻¹`` (6B, 6B), rows and columns p
 Calibration (:func:`calibrated_shell`): the blob radius is half the smallest blob spacing,
 ``a_b = s_min / 2`` (touching nearest blobs), and ``R_g`` is then fixed so that the
 free-space rotational mobility of one shell is exactly ``1/(8πμa³)``; the translational one
-then misses ``1/(6πμa)`` by a residual that falls with refinement (``docs/wall.md``:
+then misses ``1/(6πμa)`` by a residual that falls with refinement (``docs/reports/wall.md``:
 2.5, 1.8, 0.55, 0.13 % for levels 0–3). The rotational radius is matched because the
 doublet is torque driven.
 
