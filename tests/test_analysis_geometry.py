@@ -5,6 +5,7 @@ import pytest
 
 from flagellum.analysis import geometry as geo
 from flagellum.analysis import synthetic as sy
+from flagellum.rotations import matrix_to_quaternion, quaternion_to_matrix
 
 
 @pytest.fixture(scope="module")
@@ -138,10 +139,10 @@ def test_noise_estimate_and_smoothing():
 
 def test_quaternion_round_trip():
     rot = np.stack([sy.random_rotation(i) for i in range(5)])
-    q = geo.matrix_to_quaternion(rot)
+    q = matrix_to_quaternion(rot)
     np.testing.assert_allclose(np.linalg.norm(q, axis=-1), 1.0)
-    np.testing.assert_allclose(geo.quaternion_to_matrix(q), rot, atol=1e-12)
-    np.testing.assert_allclose(geo.quaternion_to_matrix([1.0, 0, 0, 0]), np.eye(3))
+    np.testing.assert_allclose(quaternion_to_matrix(q), rot, atol=1e-12)
+    np.testing.assert_allclose(quaternion_to_matrix([1.0, 0, 0, 0]), np.eye(3))
 
 
 def test_inextensible_synthetic_waveforms():

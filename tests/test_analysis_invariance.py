@@ -5,7 +5,7 @@ import pytest
 
 from flagellum.analysis import Trajectory, beat_report
 from flagellum.analysis import synthetic as sy
-from flagellum.analysis.geometry import matrix_to_quaternion, quaternion_to_matrix
+from flagellum.rotations import matrix_to_quaternion, quaternion_to_matrix
 
 FAST = {"n_cycles": 10, "frames_per_beat": 20, "n_points": 40}
 SCALARS = [

@@ -15,6 +15,7 @@ from flagellum import SimulationConfig, simulate
 from flagellum.analysis import geometry as geo
 from flagellum.analysis import synthetic as sy
 from flagellum.rod.kirchhoff import joint_strains, place_segments
+from flagellum.rotations import matrix_to_quaternion, quaternion_product
 
 SEGMENTS = 50
 SPACING = 0.02  # L = 1
@@ -31,9 +32,9 @@ def chain(strain: np.ndarray, rotation: np.ndarray, spacing: float = SPACING) ->
     axis = strain / norm
     step = np.concatenate([[np.cos(theta / 2)], np.sin(theta / 2) * axis])
     q = np.empty((SEGMENTS, 4))
-    q[0] = geo.matrix_to_quaternion(rotation)
+    q[0] = matrix_to_quaternion(rotation)
     for n in range(SEGMENTS - 1):
-        q[n + 1] = geo._quat_mul(q[n], step)
+        q[n + 1] = quaternion_product(q[n], step)
     positions = np.empty((SEGMENTS, 3))
     quats = np.empty_like(q)
     place_segments(np.array([0.3, -0.2, 0.1]), np.zeros((SEGMENTS, 3)), q, spacing, quats,

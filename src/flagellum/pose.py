@@ -18,9 +18,9 @@ import math
 
 import numpy as np
 
-from flagellum.rotations import frames, quat_mul_many
+from flagellum.rotations import frames, matrix_to_quaternion, quat_mul_many
 
-__all__ = ["align_frame", "pose_matrix", "robot_arm", "rotate_quaternions"]
+__all__ = ["align_frame", "plane_axes", "pose_matrix", "robot_arm", "rotate_quaternions"]
 
 
 def pose_matrix(pitch_deg: float = 0.0, roll_deg: float = 0.0) -> np.ndarray:
@@ -62,10 +62,6 @@ def rotate_quaternions(rotation: np.ndarray, quaternions: np.ndarray) -> np.ndar
     ndarray, shape (N, 4)
         ``q_R q`` for every row (the frames d_k become ``R d_k``).
     """
-    # imported here: flagellum.analysis (scipy.stats, scipy.interpolate) costs about a
-    # second of start-up that a plain simulation never needs
-    from flagellum.analysis.geometry import matrix_to_quaternion
-
     q = matrix_to_quaternion(rotation)
     return quat_mul_many(np.repeat(q[None, :], len(quaternions), axis=0), quaternions)
 
@@ -113,15 +109,42 @@ def align_frame(quaternions: np.ndarray, spacing: float, height: float
         ``(0, 0, height)``.
     quaternions : ndarray, shape (N, 4)
         Rotated so that the long axis of the frame (head to tail) is ``+x`` and the normal
-        of its best-fit plane (:func:`flagellum.analysis.geometry.beat_plane`, taken on the
-        side of the mean d3) is ``+z``.
+        of its best-fit plane (:func:`plane_axes`, taken on the side of the mean d3) is
+        ``+z``.
     """
-    pos = robot_arm(np.zeros(3), quaternions, spacing)
-    from flagellum.analysis.geometry import beat_plane  # lazily, as above
-
-    e1, _, normal = beat_plane(pos[None]).axes[0]
+    e1, normal = plane_axes(robot_arm(np.zeros(3), quaternions, spacing))
     if np.dot(frames(quaternions)[:, :, 2].mean(axis=0), normal) < 0.0:
         normal = -normal
     e2 = np.cross(normal, e1)
     rotation = np.stack([e1, e2, normal])
     return np.array([0.0, 0.0, float(height)]), rotate_quaternions(rotation, quaternions)
+
+
+def plane_axes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Long axis and normal of the best-fit plane of one frame's points.
+
+    The same axes as the first frame of :func:`flagellum.analysis.geometry.beat_plane`
+    (which then follows them in time): the leading and last principal directions of the
+    centred points, ``e1`` pointing from the first point to the last and the normal's
+    largest component positive, ``e1`` made orthogonal to the normal.
+
+    Parameters
+    ----------
+    points : ndarray, shape (N, 3)
+        The points (length).
+
+    Returns
+    -------
+    e1, normal : ndarray, shape (3,)
+        Unit vectors.
+    """
+    x = np.asarray(points, dtype=float)[None]
+    xc = x - x.mean(axis=1)[:, None, :]
+    _, _, vt = np.linalg.svd(xc, full_matrices=False)
+    e1, normal = vt[0, 0].copy(), vt[0, 2].copy()
+    if np.dot(x[0, -1] - x[0, 0], e1) < 0:
+        e1 = -e1
+    if normal[np.argmax(np.abs(normal))] < 0:
+        normal = -normal
+    e1 = e1 - np.dot(e1, normal) * normal
+    return e1 / np.linalg.norm(e1), normal

@@ -164,3 +164,79 @@ def log_map(q: np.ndarray, out: np.ndarray) -> None:
     out[0] = f * x
     out[1] = f * y
     out[2] = f * z
+
+
+# ------------------------------------------------------------------ numpy forms on arrays
+# The kernels above are for compiled code; these take and return whole arrays (any
+# leading shape) for the rest of the package. The two products round differently
+# (``p0 q0 - (p1 q1 + p2 q2 + p3 q3)`` here), so each caller keeps the one it has.
+
+
+def quaternion_product(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Quaternion products ``p q`` of arrays of shape (..., 4) (scalar first) → (..., 4)."""
+    p0, pv = p[..., :1], p[..., 1:]
+    q0, qv = q[..., :1], q[..., 1:]
+    return np.concatenate(
+        [p0 * q0 - np.sum(pv * qv, axis=-1, keepdims=True),
+         p0 * qv + q0 * pv + np.cross(pv, qv)], axis=-1)
+
+
+def quaternion_to_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrices R(q) of unit quaternions (thesis eq. 10.13).
+
+    Parameters
+    ----------
+    q : ndarray, shape (..., 4)
+        Quaternions (w, x, y, z), scalar first; normalised here.
+
+    Returns
+    -------
+    ndarray, shape (..., 3, 3)
+        R(q); its columns are the material vectors d1, d2, d3.
+    """
+    q = np.asarray(q, dtype=float)
+    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
+    w, x, y, z = np.moveaxis(q, -1, 0)
+    r = np.empty(q.shape[:-1] + (3, 3))
+    r[..., 0, 0] = 2 * w * w - 1 + 2 * x * x
+    r[..., 0, 1] = 2 * x * y - 2 * w * z
+    r[..., 0, 2] = 2 * x * z + 2 * w * y
+    r[..., 1, 0] = 2 * x * y + 2 * w * z
+    r[..., 1, 1] = 2 * w * w - 1 + 2 * y * y
+    r[..., 1, 2] = 2 * y * z - 2 * w * x
+    r[..., 2, 0] = 2 * x * z - 2 * w * y
+    r[..., 2, 1] = 2 * y * z + 2 * w * x
+    r[..., 2, 2] = 2 * w * w - 1 + 2 * z * z
+    return r
+
+
+def matrix_to_quaternion(r: np.ndarray) -> np.ndarray:
+    """Unit quaternions (w, x, y, z) with ``w >= 0`` of rotation matrices.
+
+    Parameters
+    ----------
+    r : ndarray, shape (..., 3, 3)
+        Rotation matrices.
+
+    Returns
+    -------
+    ndarray, shape (..., 4)
+    """
+    r = np.asarray(r, dtype=float)
+    m = r.reshape(-1, 3, 3)
+    # Bar-Itzhack: the quaternion is the leading eigenvector of a symmetric 4x4 matrix
+    k = np.empty((m.shape[0], 4, 4))
+    k[:, 0, 0] = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
+    k[:, 1, 1] = m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2]
+    k[:, 2, 2] = -m[:, 0, 0] + m[:, 1, 1] - m[:, 2, 2]
+    k[:, 3, 3] = -m[:, 0, 0] - m[:, 1, 1] + m[:, 2, 2]
+    k[:, 0, 1] = k[:, 1, 0] = m[:, 2, 1] - m[:, 1, 2]
+    k[:, 0, 2] = k[:, 2, 0] = m[:, 0, 2] - m[:, 2, 0]
+    k[:, 0, 3] = k[:, 3, 0] = m[:, 1, 0] - m[:, 0, 1]
+    k[:, 1, 2] = k[:, 2, 1] = m[:, 1, 0] + m[:, 0, 1]
+    k[:, 1, 3] = k[:, 3, 1] = m[:, 0, 2] + m[:, 2, 0]
+    k[:, 2, 3] = k[:, 3, 2] = m[:, 2, 1] + m[:, 1, 2]
+    _, vec = np.linalg.eigh(k / 3.0)
+    q = vec[:, :, -1]
+    q = q * np.where(q[:, :1] < 0, -1.0, 1.0)
+    return q.reshape(r.shape[:-2] + (4,))

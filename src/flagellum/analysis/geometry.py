@@ -44,6 +44,8 @@ import numpy as np
 from scipy.interpolate import BSpline, make_splprep
 from scipy.stats import chi2
 
+from flagellum.rotations import quaternion_product, quaternion_to_matrix
+
 __all__ = [
     "BeatPlane",
     "Centreline",
@@ -54,85 +56,11 @@ __all__ = [
     "frenet",
     "interior_mask",
     "material_curvatures",
-    "matrix_to_quaternion",
     "projected_curvature",
-    "quaternion_to_matrix",
     "segment_spacing",
     "signed_curvature_2d",
     "tangent_angle",
 ]
-
-
-# ----------------------------------------------------------------------------- quaternions
-
-
-def quaternion_to_matrix(q: np.ndarray) -> np.ndarray:
-    """Rotation matrices R(q) of unit quaternions (thesis eq. 10.13).
-
-    Parameters
-    ----------
-    q : ndarray, shape (..., 4)
-        Quaternions (w, x, y, z), scalar first; normalised here.
-
-    Returns
-    -------
-    ndarray, shape (..., 3, 3)
-        R(q); its columns are the material vectors d1, d2, d3.
-    """
-    q = np.asarray(q, dtype=float)
-    q = q / np.linalg.norm(q, axis=-1, keepdims=True)
-    w, x, y, z = np.moveaxis(q, -1, 0)
-    r = np.empty(q.shape[:-1] + (3, 3))
-    r[..., 0, 0] = 2 * w * w - 1 + 2 * x * x
-    r[..., 0, 1] = 2 * x * y - 2 * w * z
-    r[..., 0, 2] = 2 * x * z + 2 * w * y
-    r[..., 1, 0] = 2 * x * y + 2 * w * z
-    r[..., 1, 1] = 2 * w * w - 1 + 2 * y * y
-    r[..., 1, 2] = 2 * y * z - 2 * w * x
-    r[..., 2, 0] = 2 * x * z - 2 * w * y
-    r[..., 2, 1] = 2 * y * z + 2 * w * x
-    r[..., 2, 2] = 2 * w * w - 1 + 2 * z * z
-    return r
-
-
-def matrix_to_quaternion(r: np.ndarray) -> np.ndarray:
-    """Unit quaternions (w, x, y, z) with ``w >= 0`` of rotation matrices.
-
-    Parameters
-    ----------
-    r : ndarray, shape (..., 3, 3)
-        Rotation matrices.
-
-    Returns
-    -------
-    ndarray, shape (..., 4)
-    """
-    r = np.asarray(r, dtype=float)
-    m = r.reshape(-1, 3, 3)
-    # Bar-Itzhack: the quaternion is the leading eigenvector of a symmetric 4x4 matrix
-    k = np.empty((m.shape[0], 4, 4))
-    k[:, 0, 0] = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
-    k[:, 1, 1] = m[:, 0, 0] - m[:, 1, 1] - m[:, 2, 2]
-    k[:, 2, 2] = -m[:, 0, 0] + m[:, 1, 1] - m[:, 2, 2]
-    k[:, 3, 3] = -m[:, 0, 0] - m[:, 1, 1] + m[:, 2, 2]
-    k[:, 0, 1] = k[:, 1, 0] = m[:, 2, 1] - m[:, 1, 2]
-    k[:, 0, 2] = k[:, 2, 0] = m[:, 0, 2] - m[:, 2, 0]
-    k[:, 0, 3] = k[:, 3, 0] = m[:, 1, 0] - m[:, 0, 1]
-    k[:, 1, 2] = k[:, 2, 1] = m[:, 1, 0] + m[:, 0, 1]
-    k[:, 1, 3] = k[:, 3, 1] = m[:, 0, 2] + m[:, 2, 0]
-    k[:, 2, 3] = k[:, 3, 2] = m[:, 2, 1] + m[:, 1, 2]
-    _, vec = np.linalg.eigh(k / 3.0)
-    q = vec[:, :, -1]
-    q = q * np.where(q[:, :1] < 0, -1.0, 1.0)
-    return q.reshape(r.shape[:-2] + (4,))
-
-
-def _quat_mul(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    aw, av = a[..., :1], a[..., 1:]
-    bw, bv = b[..., :1], b[..., 1:]
-    w = aw * bw - np.sum(av * bv, axis=-1, keepdims=True)
-    v = aw * bv + bw * av + np.cross(av, bv)
-    return np.concatenate([w, v], axis=-1)
 
 
 def segment_spacing(quaternion: np.ndarray, position: np.ndarray) -> np.ndarray:
@@ -203,7 +131,7 @@ def material_curvatures(
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
     conj = q[:, :-1].copy()
     conj[..., 1:] *= -1
-    rel = _quat_mul(conj, q[:, 1:])
+    rel = quaternion_product(conj, q[:, 1:])
     rel = rel * np.where(rel[..., :1] < 0, -1.0, 1.0)
     vnorm = np.linalg.norm(rel[..., 1:], axis=-1)  # sin(θ/2)
     angle = 2.0 * np.arctan2(vnorm, rel[..., 0])

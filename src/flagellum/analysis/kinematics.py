@@ -19,6 +19,7 @@ from flagellum.analysis.frames import FrameGeometry
 from flagellum.analysis.modes import Modes, Spectrum, normalised_spectrum
 from flagellum.analysis.trajectory import Trajectory
 from flagellum.analysis.window import Window
+from flagellum.rotations import quaternion_to_matrix
 
 __all__ = [
     "ProjectionView",
@@ -247,7 +248,7 @@ def roll(traj: Trajectory, window: Window, geometry: FrameGeometry, modes: Modes
     head_d3 = None
     spectra: dict[str, Spectrum] = {}
     if traj.quaternion is not None and beat_period and has_beat:
-        d3 = geo.quaternion_to_matrix(traj.quaternion[window.frames, 0])[:, :, 2]
+        d3 = quaternion_to_matrix(traj.quaternion[window.frames, 0])[:, :, 2]
         phi_d3 = swim.roll_angle(d3, plane.axes[:, 0], forward, smooth=width)
         head_stats = swim.roll_statistics(t, phi_d3, beat_period)
         d3t = swim.transverse(d3, forward)

@@ -33,8 +33,8 @@ from typing import TypedDict, Unpack
 
 import numpy as np
 
-from flagellum.analysis.geometry import matrix_to_quaternion
 from flagellum.analysis.trajectory import Trajectory, write_trajectory
+from flagellum.rotations import matrix_to_quaternion
 
 __all__ = [
     "Placement",

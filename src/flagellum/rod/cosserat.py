@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from flagellum.rotations import frames as rotation_frames
+from flagellum.rotations import quaternion_product
 
 
 @dataclass(frozen=True)
@@ -60,15 +61,6 @@ class ShearStiffness:
             raise ValueError(f"shear_stiffness must be a number > 0 or a pair of them "
                              f"(S_2, S_3), in force units; got {value!r}")
         return cls(float(pair[0]), float(pair[1]))
-
-
-def quaternion_product(p: np.ndarray, q: np.ndarray) -> np.ndarray:
-    """Row-wise quaternion products ``p q`` of (M, 4) arrays (scalar first) → (M, 4)."""
-    p0, pv = p[:, :1], p[:, 1:]
-    q0, qv = q[:, :1], q[:, 1:]
-    return np.concatenate(
-        [p0 * q0 - np.sum(pv * qv, axis=1, keepdims=True),
-         p0 * qv + q0 * pv + np.cross(pv, qv)], axis=1)
 
 
 def midpoint_quaternions(quaternions: np.ndarray) -> np.ndarray:
