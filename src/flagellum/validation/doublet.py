@@ -198,6 +198,7 @@ def doublet_validation() -> dict[str, Any]:
             "reference_rotation_rate: rigid multiblob spheres (642 blobs each, "
             "flagellum.validation.multiblob), shipped as a table; at r/a 2.3-6, h/a "
             "1.1-10 (r = 2a excluded: the shells' facing blobs overlap). It includes the "
-            "stresslets and all higher multipoles, which the F-T level lacks (docs/reports/wall.md).",
+            "stresslets and all higher multipoles, which the F-T level lacks "
+            "(docs/reports/wall.md).",
         ],
     }
