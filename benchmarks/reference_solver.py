@@ -25,7 +25,7 @@ from scipy.linalg import lapack
 from threadpoolctl import threadpool_limits
 
 from flagellum.config import config_from_dict, load_config
-from flagellum.simulation import build_stepper, initial_state
+from flagellum.problem import build_stepper, initial_state
 
 CONFIG = Path(__file__).resolve().parents[1] / "studies" / "rolling" / \
     "s5_a5_ref_tol1e-6_dt1.6e-7.toml"

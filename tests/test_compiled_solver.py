@@ -18,7 +18,7 @@ import pytest
 from flagellum.config import SimulationConfig
 from flagellum.forces import ExternalForce, StericRepulsion
 from flagellum.hydro import RFT
-from flagellum.simulation import build_forces, build_rod, build_stepper, initial_state
+from flagellum.problem import build_forces, build_rod, build_stepper, initial_state
 from flagellum.solver.compiled import CompiledBroyden
 from flagellum.solver.control import FixedSteps
 from flagellum.solver.stepper import Stepper

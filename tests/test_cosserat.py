@@ -223,6 +223,9 @@ def test_shear_stiffness_accepts_a_scalar_or_a_pair_and_nothing_else():
 # -- through the configuration and the run file -------------------------------------------
 
 
+SLIDING = {"law": "sliding_control"}
+
+
 def cosserat_config(**sections):
     from flagellum import SimulationConfig
 
@@ -257,9 +260,8 @@ def test_sliding_control_writes_sliding_and_force_to_the_run_file(tmp_path):
     from flagellum import simulate
     from flagellum.store import open_run
 
-    cfg = cosserat_config(filament={"axoneme_diameter": 0.05},
-                          axoneme={"driving": "sliding_control", "prescribed_force": 4.0,
-                                   "beta": -2.0})
+    cfg = cosserat_config(filament={"axoneme_diameter": 0.05}, driving=SLIDING,
+                          axoneme={"prescribed_force": 4.0, "beta": -2.0})
     path = tmp_path / "run.nc"
     simulate(cfg, path)
     ds = open_run(path)
@@ -285,17 +287,17 @@ def test_sliding_control_writes_sliding_and_force_to_the_run_file(tmp_path):
 def resumable_config(beat_cycles: float, adaptive: bool = False):
     """A sliding-controlled rod whose every step uses the PID and BDF2 history; adaptive:
     with the error-controlled steps, frames at exact times and the saturating law on."""
-    motors = {"driving": "sliding_control", "prescribed_force": 4.0, "alpha": 0.002,
-              "beta": -2.0, "gamma": 0.05}
+    motors = {"prescribed_force": 4.0, "alpha": 0.002, "beta": -2.0, "gamma": 0.05}
     if not adaptive:
         return cosserat_config(filament={"axoneme_diameter": 0.05}, axoneme=motors,
-                               time={"beat_cycles": beat_cycles}, output={"every": 2})
+                               driving=SLIDING, time={"beat_cycles": beat_cycles},
+                               output={"every": 2})
     return cosserat_config(filament={"axoneme_diameter": 0.05},
                            axoneme={**motors, "cubic_gain": 1e9},
                            time={"beat_cycles": beat_cycles, "adaptive": True,
                                  "error_tolerance": 1e-4, "driving_time": "end",
                                  "steps_per_beat": 50},
-                           driving={"S": [0, 0, 6.0], "A": [0, 0, 10.0]},
+                           driving={**SLIDING, "S": [0, 0, 6.0], "A": [0, 0, 10.0]},
                            output={"per_beat": 40})
 
 
@@ -364,7 +366,9 @@ def test_a_cosserat_run_of_a_version_without_its_checkpoint_is_refused_clearly(t
     ({"axoneme": {"beta": 1.0}}, r"\[axoneme\] is only used"),
     ({"filament": {"model": "cosserat", "shear_stiffness": [1, 2, 3]}}, "pair"),
     ({"filament": {"model": "cosserat", "shear_stiffness": 1.0},
-      "axoneme": {"driving": "sliding_control"}}, "axoneme_diameter is required"),
+      "driving": SLIDING}, "axoneme_diameter is required"),
+    ({"driving": SLIDING}, r'set \[filament\] model = "cosserat"'),
+    ({"driving": {"law": "sliding"}}, "sliding_control"),
     ({"filament": {"model": "cosserat", "shear_stiffness": 1.0}, "axoneme": {"alpha": -1.0}},
      "non-negative"),
     ({"filament": {"model": "cosserrat"}}, "cosserat"),
@@ -381,8 +385,8 @@ def test_cosserat_settings_round_trip_through_toml():
     from flagellum.config import config_from_toml
 
     cfg = cosserat_config(filament={"shear_stiffness": [1e4, 2e4], "axoneme_diameter": 0.02},
-                          axoneme={"driving": "sliding_control", "alpha": 0.1, "beta": -3.0,
-                                   "gamma": 1.0, "basal_sliding": 0.01})
+                          driving=SLIDING, axoneme={"alpha": 0.1, "beta": -3.0, "gamma": 1.0,
+                                                    "basal_sliding": 0.01})
     again = config_from_toml(cfg.to_toml())
     assert again == cfg
     assert again.filament.shear_stiffness == (1e4, 2e4)
@@ -492,10 +496,9 @@ def test_cubic_gain_zero_is_the_linear_law_bit_for_bit():
         before = (0.4 + -2.0 * d + 0.7 * rate + memory) / (1.0 + 0.3 / bh)  # the old code
         np.testing.assert_array_equal(law.force(d, d1, d2, f1, f2, c), before)
         np.testing.assert_array_equal(law.rest_force(d), 0.4 + -2.0 * d)
-    motors = {"driving": "sliding_control", "prescribed_force": 4.0, "alpha": 0.002,
-              "beta": -2.0, "gamma": 0.05}
-    cfg = cosserat_config(filament={"axoneme_diameter": 0.05}, axoneme=motors)
-    zero = cosserat_config(filament={"axoneme_diameter": 0.05},
+    motors = {"prescribed_force": 4.0, "alpha": 0.002, "beta": -2.0, "gamma": 0.05}
+    cfg = cosserat_config(filament={"axoneme_diameter": 0.05}, axoneme=motors, driving=SLIDING)
+    zero = cosserat_config(filament={"axoneme_diameter": 0.05}, driving=SLIDING,
                            axoneme={**motors, "cubic_gain": 0.0})
     assert zero == cfg and zero.to_dict() == cfg.to_dict()
     assert "cubic_gain" not in zero.to_toml()
@@ -526,10 +529,12 @@ def test_a_saturated_run_saves_force_and_sliding_that_obey_the_law(tmp_path):
     Newton–Broyden solve sees the cubic term), and the term changes the bend."""
     from flagellum import simulate
 
-    motors = {"driving": "sliding_control", "prescribed_force": 4.0, "beta": -2.0}
+    motors = {"prescribed_force": 4.0, "beta": -2.0}
     law = {**motors, "cubic_gain": 1e9}
-    ds = simulate(cosserat_config(filament={"axoneme_diameter": 0.05}, axoneme=law))
-    linear = simulate(cosserat_config(filament={"axoneme_diameter": 0.05}, axoneme=motors))
+    ds = simulate(cosserat_config(filament={"axoneme_diameter": 0.05}, axoneme=law,
+                                  driving=SLIDING))
+    linear = simulate(cosserat_config(filament={"axoneme_diameter": 0.05}, axoneme=motors,
+                                      driving=SLIDING))
     f, d = ds.active_force.values, ds.sliding.values
     np.testing.assert_allclose(f, 4.0 - 2.0 * d - 1e9 * d**3, rtol=0, atol=1e-12)
     assert np.abs(d[-1] - linear.sliding.values[-1]).max() > 1e-3 * np.abs(d[-1]).max()
@@ -622,8 +627,8 @@ def test_the_self_regulated_rod_runs_in_every_hydrodynamic_model():
     for fluid in FLUIDS:
         cfg = cosserat_config(filament={"axoneme_diameter": 0.05, "radius": 0.02},
                               fluid=fluid, time={"beat_cycles": 0.05},
-                              axoneme={"driving": "sliding_control", "prescribed_force": 4.0,
-                                       "beta": -2.0})
+                              driving=SLIDING,
+                              axoneme={"prescribed_force": 4.0, "beta": -2.0})
         ds = simulate(cfg)
         assert ds.attrs["status"] == "completed", fluid
         np.testing.assert_allclose(ds.active_force.values, 4.0 - 2.0 * ds.sliding.values,
@@ -639,7 +644,7 @@ def test_a_step_guess_below_the_wall_is_retried_shorter_not_an_error():
     """A guess that puts a sphere below the wall has no mobility: the Jacobian there
     raises LinAlgError (which the stepper answers by halving the step), not the
     mobility's ValueError (which had escaped the run as a 'simulation error')."""
-    from flagellum.simulation import build_stepper, initial_state
+    from flagellum.problem import build_stepper, initial_state
 
     cfg = cosserat_config(fluid={"model": "rpy", "wall_height": 0.1})
     stepper = build_stepper(cfg)
@@ -653,3 +658,23 @@ def test_a_step_guess_below_the_wall_is_retried_shorter_not_an_error():
     assert np.isnan(r(guess)).all()
     with pytest.raises(np.linalg.LinAlgError, match="outside|below|wall"):
         r.jacobian(guess)
+
+
+def test_the_old_spelling_of_the_driving_law_still_works_and_says_the_new_one():
+    """``[axoneme] driving = "sliding_control"`` (before ``[driving] law``) gives the same
+    configuration and run key as the new spelling, with one FutureWarning naming it."""
+    from flagellum.config import ConfigError
+    from flagellum.sweep.keys import run_key
+
+    new = cosserat_config(filament={"axoneme_diameter": 0.05}, driving=SLIDING,
+                          axoneme={"beta": -2.0})
+    with pytest.warns(FutureWarning, match=r'\[driving\] law = "sliding_control"'):
+        old = cosserat_config(filament={"axoneme_diameter": 0.05},
+                              axoneme={"driving": "sliding_control", "beta": -2.0})
+    assert old == new and run_key(old) == run_key(new)
+    with pytest.warns(FutureWarning, match=r'law = "travelling_wave"'):
+        prescribed = cosserat_config(axoneme={"driving": "prescribed", "beta": -2.0})
+    assert prescribed.driving.law == "travelling_wave"
+    with pytest.raises(ConfigError, match="disagree"):
+        cosserat_config(filament={"axoneme_diameter": 0.05}, driving={"law": "travelling_wave"},
+                        axoneme={"driving": "sliding_control"})

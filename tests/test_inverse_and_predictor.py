@@ -12,7 +12,7 @@ import pytest
 import scipy.linalg
 
 from flagellum.config import config_from_dict
-from flagellum.simulation import build_stepper, initial_state
+from flagellum.problem import build_stepper, initial_state
 from flagellum.solver.jacobian import SINGLE_PRECISION_LIMIT, InverseJacobian
 from flagellum.solver.residual import StepCoefficients
 from flagellum.state import RodState

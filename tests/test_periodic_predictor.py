@@ -10,7 +10,7 @@ import pytest
 
 from flagellum import run
 from flagellum.config import SimulationConfig, config_from_dict
-from flagellum.simulation import build_stepper, initial_state
+from flagellum.problem import build_stepper, initial_state
 from flagellum.solver.control import FixedSteps
 from flagellum.solver.predictor import PeriodicPredictor, steps_per_period
 from flagellum.store import open_run

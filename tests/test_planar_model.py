@@ -17,8 +17,8 @@ import pytest
 from flagellum import SimulationConfig
 from flagellum.config import ConfigError
 from flagellum.planar import periodic_orbit, planar_rod
+from flagellum.problem import build_stepper
 from flagellum.rod.kirchhoff import joint_strains
-from flagellum.simulation import build_stepper
 from flagellum.stability.check import tilted_state
 
 
@@ -87,6 +87,9 @@ def test_periodic_orbit_repeats():
     ({"fluid": {"model": "rft", "wall_height": 0.3}}, "wall_height"),
     ({"fluid": {"model": "rpy", "wall_height": 0.3}}, "wall_height"),
     ({"driving": {"S": [0, 0, 9.0], "A": [1.0, 0, 15.0], "k": [0, 0, 12.0]}}, "[driving]"),
+    ({"filament": {"model": "cosserat", "shear_stiffness": 1e6}}, "[filament] model"),
+    ({"filament": {"model": "cosserat", "shear_stiffness": 1e6, "axoneme_diameter": 0.1},
+      "driving": {"law": "sliding_control"}}, "[driving] law"),
 ])
 def test_planar_model_refuses(extra, key):
     with pytest.raises(ConfigError, match=key.replace("[", r"\[").replace("]", r"\]")):

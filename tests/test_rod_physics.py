@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 
 from flagellum import SimulationConfig, simulate
+from flagellum.problem import build_rod
 from flagellum.rod import joint_strains
 from flagellum.rod.kirchhoff import RodParameters, segment_forces
-from flagellum.simulation import build_rod
 
 
 def small(**sections) -> SimulationConfig:

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from flagellum import SimulationConfig, simulate
+from flagellum.problem import build_stepper, initial_state
 from flagellum.rod import joint_strains
-from flagellum.simulation import build_stepper, initial_state
 from flagellum.solver.control import FixedSteps
 
 

@@ -12,7 +12,8 @@ import pytest
 
 from flagellum import SimulationConfig, simulate
 from flagellum.config import ConfigError, config_from_toml
-from flagellum.simulation import initial_state, run
+from flagellum.problem import initial_state
+from flagellum.simulation import run
 from flagellum.store import read_run
 
 DRIVE = {"S": [0.0, 0.0, 7.0], "A": [0.0, 0.0, 10.0], "k": [0.0, 0.0, 2 * math.pi]}

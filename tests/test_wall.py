@@ -12,8 +12,9 @@ from flagellum import SimulationConfig
 from flagellum.analysis.wall import wall_report
 from flagellum.cli import app
 from flagellum.config import ConfigError, config_from_dict
+from flagellum.problem import initial_state
 from flagellum.rotations import frames
-from flagellum.simulation import initial_state, run
+from flagellum.simulation import run
 from flagellum.stops import stop_reason
 
 runner = CliRunner()

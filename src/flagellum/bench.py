@@ -39,7 +39,7 @@ import numpy as np
 from flagellum.blas_threads import one_blas_thread
 from flagellum.config import SimulationConfig
 from flagellum.hydro.rpy import fill_free_space
-from flagellum.simulation import build_stepper, initial_state
+from flagellum.problem import build_stepper, initial_state
 from flagellum.solver.control import FixedSteps
 
 

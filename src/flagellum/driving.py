@@ -6,7 +6,7 @@ Along each material direction ``d_j`` (j = 1, 2, 3) the active moment at joint
     M^a_j(s_n, t) = (A_j K_B / L) cos(k_j s_n − ω_j t),   ω_j = S_j⁴ K_B / (μ L⁴)
 
 (thesis eq. 3.22, with the dimensionless amplitude ``A``, wavenumber ``k`` and
-swimming number ``S``). The thesis drives along ``d3`` only; all three work.
+sperm number ``S``). The thesis drives along ``d3`` only; all three work.
 ``S_j = 0`` and ``k_j = 0`` give a constant moment, i.e. a preferred curvature
 ``−A_j / L``.
 """
@@ -14,11 +14,15 @@ swimming number ``S``). The thesis drives along ``d3`` only; all three work.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
 
 import numpy as np
 
-__all__ = ["TravellingWave", "angular_frequency"]
+if TYPE_CHECKING:  # the configuration imports this module (angular_frequency)
+    from flagellum.config import SimulationConfig
+
+__all__ = ["Driving", "TravellingWave", "angular_frequency", "drive_period",
+           "sliding_control_from_config", "travelling_wave_from_config"]
 
 
 def angular_frequency(S, *, length: float, bending_stiffness: float,
@@ -31,7 +35,7 @@ def angular_frequency(S, *, length: float, bending_stiffness: float,
     Parameters
     ----------
     S : float or array_like, shape (3,) or any
-        Swimming number(s), dimensionless, ``S = L (μ ω / K_B)^(1/4)``.
+        Sperm number(s), dimensionless, ``S = L (μ ω / K_B)^(1/4)``.
     length : float
         Filament length L (length).
     bending_stiffness : float
@@ -50,11 +54,29 @@ def angular_frequency(S, *, length: float, bending_stiffness: float,
         return S**4 * bending_stiffness / (viscosity * np.float64(length) ** 4)
 
 
+def drive_period(angular_frequencies) -> float | None:
+    """The beat period ``2π / max_j ω_j`` (time), or None when nothing is driven.
+
+    The one place it is computed: the configuration's ``beat_period`` (which sets the
+    time step, the run length and the frames) and the travelling wave's ``period`` both
+    call it.
+
+    Parameters
+    ----------
+    angular_frequencies : array_like, shape (3,) or any
+        ``ω_j`` (radians per time).
+    """
+    w = float(np.max(angular_frequencies))
+    return 2.0 * np.pi / w if w > 0.0 else None
+
+
 @runtime_checkable
 class Driving(Protocol):
     """Anything that gives the active moments of the joints at a time (the stepper's driving).
 
-    A new driving (chapter 8's sliding-controlled one, say) is one class with this method;
+    A new driving law is a class with this method (and, where the driving repeats, a
+    ``period`` attribute, time) and a factory registered in
+    :data:`flagellum.registry.DRIVING_LAWS` (``docs/extending.md``);
     :class:`TravellingWave` is the built-in one.
     """
 
@@ -116,8 +138,7 @@ class TravellingWave:
     @property
     def period(self) -> float | None:
         """Period ``2π / max ω_j`` of the fastest component (time), or None when undriven."""
-        w = self.drive_frequency
-        return 2.0 * np.pi / w if w > 0.0 else None
+        return drive_period(self.angular_frequency)
 
     def moments(self, time: float) -> np.ndarray:
         """Active moments at every joint.
@@ -137,3 +158,21 @@ class TravellingWave:
             - self.angular_frequency[None, :] * time
         )
         return self.amplitude[None, :] * np.cos(phase)
+
+
+def travelling_wave_from_config(cfg: SimulationConfig) -> TravellingWave:
+    """``[driving] law = "travelling_wave"`` (:data:`flagellum.registry.DRIVING_LAWS`): the
+    wave of ``[driving]`` S, A, k on the configuration's filament and fluid."""
+    f = cfg.filament
+    return TravellingWave.from_dimensionless(
+        np.asarray(cfg.driving.S), np.asarray(cfg.driving.A), np.asarray(cfg.driving.k),
+        segments=f.segments, spacing=f.spacing, bending_stiffness=f.bending_stiffness,
+        viscosity=cfg.fluid.viscosity,
+    )
+
+
+def sliding_control_from_config(cfg: SimulationConfig) -> None:
+    """``[driving] law = "sliding_control"``: no prescribed moments. The Cosserat rod's
+    motors follow the sliding-control law of ``[axoneme]`` (thesis eq. 8.15), which the
+    rod model carries out itself (:func:`flagellum.cosserat.setup.sliding_control`)."""
+    return None

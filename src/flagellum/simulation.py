@@ -1,4 +1,7 @@
-"""The time loop: schedule, initial state, stopping events, saving and resuming.
+"""The time loop: schedule, stopping events, saving and resuming.
+
+The problem a run solves (stepper, starting state, time grid) is assembled by
+:func:`flagellum.problem.assemble`; this module steps it and writes it.
 
 >>> from flagellum import SimulationConfig, simulate
 >>> cfg = SimulationConfig(filament={"segments": 20}, time={"steps": 5})
@@ -29,20 +32,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from flagellum.blas_threads import one_blas_thread
-from flagellum.config import ConfigError, SimulationConfig
-from flagellum.cosserat.setup import build_cosserat_stepper, clamp_base, cosserat_initial_state
+from flagellum.config import SimulationConfig
 from flagellum.cosserat.solver import CosseratState
 from flagellum.cosserat.store import frame_variables
-from flagellum.driving import TravellingWave
-from flagellum.forces import ExternalForce, StericRepulsion
-from flagellum.hydro import make_hydrodynamics
-from flagellum.pose import align_frame, pose_matrix, robot_arm, rotate_quaternions
-from flagellum.rod.kirchhoff import RodParameters
-from flagellum.rotations import exp_map_many, quat_mul_many
-from flagellum.solver.control import make_control
-from flagellum.solver.reference import ReferenceStepper
-from flagellum.solver.stepper import StepFailure, Stepper
-from flagellum.state import RodState
+from flagellum.problem import assemble, below_wall_limit
+from flagellum.solver.stepper import StepFailure
 from flagellum.stops import SettleMonitor
 from flagellum.store import (
     Checkpoint,
@@ -52,7 +46,6 @@ from flagellum.store import (
     iter_run_chunks,
     open_run,
     read_checkpoint,
-    read_frame,
     remove_run,
 )
 
@@ -99,195 +92,6 @@ class RunResult:
         return self.status == "completed"
 
 
-def build_rod(cfg: SimulationConfig) -> RodParameters:
-    """The rod of a configuration (steric strength ``100 K_B / L²`` as the reference)."""
-    f = cfg.filament
-    return RodParameters.reference(f.segments, f.radius, f.spacing, f.bending_stiffness,
-                                   f.twist_stiffness)
-
-
-def build_driving(cfg: SimulationConfig) -> TravellingWave:
-    """The travelling wave of a configuration."""
-    f = cfg.filament
-    return TravellingWave.from_dimensionless(
-        np.asarray(cfg.driving.S), np.asarray(cfg.driving.A), np.asarray(cfg.driving.k),
-        segments=f.segments, spacing=f.spacing, bending_stiffness=f.bending_stiffness,
-        viscosity=cfg.fluid.viscosity,
-    )
-
-
-def build_forces(cfg: SimulationConfig) -> list[ExternalForce]:
-    """The external forces of a configuration: the steric repulsion (``G = 100 K_B / L²``)."""
-    rod = build_rod(cfg)
-    return [StericRepulsion(rod.radius, rod.steric_strength)]
-
-
-def build_stepper(cfg: SimulationConfig) -> Stepper | ReferenceStepper:
-    """The stepper (rod, hydrodynamics, driving, solver settings) of a configuration."""
-    f = cfg.filament
-    hydro = make_hydrodynamics(
-        cfg.fluid.model, radius=f.radius, viscosity=cfg.fluid.viscosity, spacing=f.spacing,
-        length=cfg.length, wall=cfg.wall, tensors=cfg.fluid.tensors,
-    )
-    if cfg.filament.model == "cosserat":
-        stepper = build_cosserat_stepper(cfg, build_rod(cfg), hydro, build_driving(cfg),
-                                         build_forces(cfg))
-        if cfg.filament.base == "clamped":  # held where the run starts, also on --resume
-            clamp_base(stepper, cfg, initial_state(cfg))
-        return stepper
-    if cfg.solver.method == "reference":
-        return ReferenceStepper(
-            build_rod(cfg), hydro, build_driving(cfg), viscosity=cfg.fluid.viscosity,
-            tolerance=cfg.solver.tolerance, max_iterations=int(cfg.solver.max_iterations),
-        )
-    local = hydro if cfg.fluid.model == "rft" else None
-    return Stepper(
-        build_rod(cfg), hydro, build_driving(cfg), viscosity=cfg.fluid.viscosity,
-        tolerance=cfg.solver.tolerance, max_iterations=int(cfg.solver.max_iterations),
-        jacobian=cfg.solver.jacobian, max_retries=cfg.solver.max_retries,
-        local_hydrodynamics=local, driving_at_end=cfg.time.driving_time == "end",
-        forces=build_forces(cfg),
-        # the steric terms of the Jacobian need a positive mobility (Stepper docstring)
-        steric_jacobian=cfg.fluid.tensors != "authors",
-        order=cfg.time.order,
-    )
-
-
-def initial_state(cfg: SimulationConfig) -> RodState:
-    """The starting shape: the straight rod (or a frame of an earlier run), seeded tilts.
-
-    The base shape is the straight rod along +x with its first centre at
-    ``(0, 0, wall_height or 0)``, or, with ``[initial] start_from``, the orientations
-    and first centre of a frame of that run file (:func:`start_frame`). Every segment's
-    orientation is then rotated in its own frame by ``exp(α d1) exp(β d2)``, with
-    ``α, β`` independent and uniform in ``±perturbation`` (radians), drawn from
-    ``numpy.random.default_rng(seed)`` (α for all segments, then β); the centres follow
-    from the robot arm. ``perturbation = 0`` on the straight rod gives the exactly
-    straight, planar start. ``[initial] align`` first moves a ``start_from`` frame into the
-    straight rod's pose, and ``pitch_deg``/``roll_deg`` then turn the body rigidly about
-    its head (:mod:`flagellum.pose`), before the perturbation.
-
-    Raises
-    ------
-    ConfigError
-        If ``start_from`` cannot be used (see :func:`start_frame`), or its frame lies
-        below ``2a`` from the wall.
-    """
-    f = cfg.filament
-    n = f.segments
-    if cfg.initial.start_from is None:
-        first = np.array([0.0, 0.0, cfg.fluid.wall_height or 0.0])
-        quats = np.zeros((n, 4))
-        quats[:, 0] = 1.0
-    else:
-        first, quats = start_frame(cfg)
-        if cfg.initial.align:
-            first, quats = align_frame(quats, f.spacing, cfg.fluid.wall_height or 0.0)
-    posed = cfg.initial.pitch_deg is not None or cfg.initial.roll_deg is not None
-    if posed:  # rigid rotation about the head (flagellum.pose)
-        quats = rotate_quaternions(pose_matrix(cfg.initial.pitch_deg or 0.0,
-                                               cfg.initial.roll_deg or 0.0), quats)
-    p = cfg.initial.perturbation
-    if p > 0.0:
-        rng = np.random.default_rng(cfg.initial.seed)
-        alpha = rng.uniform(-p, p, size=n)
-        beta = rng.uniform(-p, p, size=n)
-        about_d1 = np.zeros((n, 3))
-        about_d1[:, 0] = alpha
-        about_d2 = np.zeros((n, 3))
-        about_d2[:, 1] = beta
-        tilts = quat_mul_many(exp_map_many(about_d1), exp_map_many(about_d2))
-        quats = quat_mul_many(quats, tilts)
-    pos = robot_arm(first, quats, f.spacing)
-    # a frame of another run is refused below 2a; the straight rod starts at wall_height
-    # >= 2a (checked with the configuration), and a seeded dip below it stops the run
-    from_run = cfg.wall and (cfg.initial.start_from is not None or posed)
-    below = below_wall_limit(pos, f.radius) if from_run else None
-    if below is not None:
-        low, z = below
-        key = "[initial] start_from" if cfg.initial.start_from is not None else \
-            "[initial] pitch_deg"
-        raise ConfigError(f"{key}: segment {low} of the starting frame is at height {z:.4g}, "
-                          f"below 2a = {2.0 * f.radius:.4g} from the wall (the limit of "
-                          "validity of the wall hydrodynamics).", key)
-    if cfg.filament.model == "cosserat":
-        return cosserat_initial_state(cfg, first, quats)
-    return RodState.at_rest(pos, quats)
-
-
-def below_wall_limit(positions: np.ndarray, radius: float) -> tuple[int, float] | None:
-    """The lowest segment and its height when it is below ``2a`` from the wall at ``z = 0``.
-
-    Parameters
-    ----------
-    positions : ndarray, shape (N, 3)
-        Segment centres (length).
-    radius : float
-        Segment radius a (length).
-
-    Returns
-    -------
-    (int, float) or None
-        ``(segment, height)`` of the lowest segment if its height is below ``2a``, the
-        limit of validity of the wall hydrodynamics; else None.
-    """
-    low = int(np.argmin(positions[:, 2]))
-    z = float(positions[low, 2])
-    return (low, z) if z < 2.0 * radius else None
-
-
-def start_frame(cfg: SimulationConfig) -> tuple[np.ndarray, np.ndarray]:
-    """First centre and orientations of the frame ``[initial] start_frame`` of ``start_from``.
-
-    Parameters
-    ----------
-    cfg : SimulationConfig
-        With ``initial.start_from`` set.
-
-    Returns
-    -------
-    first : ndarray, shape (3,)
-        Centre of segment 0 (length).
-    quaternions : ndarray, shape (N, 4)
-        Orientations (scalar first), normalised.
-
-    Raises
-    ------
-    ConfigError
-        If the file is missing or not a run file, the frame is out of range or not
-        finite, or the file's segment count or spacing differs from the configuration.
-    """
-    key = "[initial] start_from"
-    path = Path(cfg.initial.start_from)
-    if not path.exists():
-        raise ConfigError(f"{key} = {str(path)!r}: no such file.", key)
-    n = cfg.filament.segments
-    index = -1 if cfg.initial.start_frame is None else cfg.initial.start_frame
-    try:
-        frame = read_frame(path, index)
-    except RunFileError as exc:
-        raise ConfigError(f"{key} = {exc}", key) from None
-    except IndexError as exc:
-        raise ConfigError(f"[initial] start_frame = {index} is out of range: {exc}.",
-                          "[initial] start_frame") from None
-    segments = frame.positions.shape[0]
-    if segments != n:
-        raise ConfigError(f"{key} = {str(path)!r} has {segments} segments; "
-                          f"[filament] segments is {n}. They must agree.", key)
-    if frame.spacing is not None and not np.isclose(frame.spacing, cfg.filament.spacing,
-                                                    rtol=1e-9):
-        raise ConfigError(f"{key} = {str(path)!r} has spacing {frame.spacing!r}; [filament] "
-                          f"spacing is {cfg.filament.spacing!r}. They must agree.", key)
-    first, quats = frame.positions[0], frame.quaternions
-    norms = np.linalg.norm(quats, axis=1)
-    if not (np.isfinite(first).all() and np.isfinite(quats).all()) or \
-            np.abs(norms - 1.0).max() > 1e-6:
-        raise ConfigError(f"frame {index} of {key} = {str(path)!r} is not a valid state "
-                          "(non-finite values, or quaternions that are not unit).",
-                          "[initial] start_frame")
-    return first, quats / norms[:, None]
-
-
 def file_attributes(cfg: SimulationConfig) -> dict:
     """Root attributes of a run file (``docs/trajectory-format.md``)."""
     from flagellum import SIMULATION_TITLE, __version__
@@ -327,9 +131,9 @@ def file_attributes(cfg: SimulationConfig) -> dict:
 
 
 def _self_regulated(cfg: SimulationConfig) -> bool:
-    """Whether the rod beats on its own: the Cosserat rod under ``[axoneme] driving =
-    "sliding_control"`` ([driving] then only sets the time unit of the step counts)."""
-    return cfg.filament.model == "cosserat" and cfg.axoneme.driving == "sliding_control"
+    """Whether the rod beats on its own: the Cosserat rod under ``[driving] law =
+    "sliding_control"`` ([driving] S then only sets the time unit of the step counts)."""
+    return cfg.driving.law == "sliding_control"
 
 
 def _stored_config(text: str) -> tuple[SimulationConfig, bool]:
@@ -428,8 +232,9 @@ def run(
 def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
     if commit_interval is None:
         commit_interval = float(os.environ.get("FLAGELLUM_COMMIT_INTERVAL", "2.0"))
-    control = make_control(cfg)
-    stepper = build_stepper(cfg)
+    problem = assemble(cfg)
+    control = problem.time_grid()
+    stepper = problem.stepper
     attrs = file_attributes(cfg)
     n = cfg.filament.segments
     to_file = path is not None
@@ -472,7 +277,7 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         control.restore(checkpoint.control)
         unconverged_since_frame = checkpoint.unconverged_since_frame
     else:
-        state = initial_state(cfg)
+        state = problem.initial_state()
         if to_file:  # run() refused an existing output unless force=True
             try:
                 remove_run(target)

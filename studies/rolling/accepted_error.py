@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 
 from flagellum.config import config_from_dict, load_config
-from flagellum.simulation import build_stepper, initial_state
+from flagellum.problem import build_stepper, initial_state
 from flagellum.solver.broyden import bad_broyden
 from flagellum.solver.jacobian import InverseJacobian, approximate_jacobian
 

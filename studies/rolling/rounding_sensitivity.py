@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from flagellum.simulation import build_stepper, initial_state
+from flagellum.problem import build_stepper, initial_state
 from flagellum.solver import reference
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "tests"))

@@ -83,7 +83,7 @@ def orbit_rate(s: float, a: float, beats: int, steps_per_beat: int, seed: str = 
                amplitude: float = 1e-5, model: str = "rft") -> dict:
     from flagellum import SimulationConfig
     from flagellum.analysis.geometry import principal_extents
-    from flagellum.simulation import build_stepper
+    from flagellum.problem import build_stepper
     from flagellum.stability import stability_point
     from flagellum.stability.check import tilted_state
     from flagellum.stability.linear import heights

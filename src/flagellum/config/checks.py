@@ -123,6 +123,29 @@ class Choice(Check):
 
 
 @dataclass(frozen=True)
+class Registered(Check):
+    """The name of a part registered in ``registry`` (:mod:`flagellum.registry`), looked
+    up when the key is read, so that parts registered from outside the package are valid."""
+
+    registry: Any
+
+    def __call__(self, key: str, value: Any, annotation: Any) -> str:
+        options = list(self.registry.names())
+        allowed = ", ".join(f'"{o}"' for o in options)
+        if not isinstance(value, str):
+            raise refuse(key, value, f"must be a string, one of {allowed}; got "
+                                     f"{type_name(value)}")
+        if value not in self.registry:
+            guess = suggest(value, options)
+            hint = f'; did you mean "{guess}"?' if guess else "."
+            raise ConfigError(f"{key} = {fmt(value)} is not a registered "
+                              f"{self.registry.what}{hint} Allowed values: {allowed} (a "
+                              "part from outside the package is loaded as a plug-in: "
+                              "$FLAGELLUM_PLUGINS, docs/extending.md).", key)
+        return value
+
+
+@dataclass(frozen=True)
 class Flag(Check):
     """``true`` or ``false``."""
 

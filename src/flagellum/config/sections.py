@@ -27,11 +27,13 @@ from flagellum.config.checks import (
     Integer,
     Real,
     RealOrPair,
+    Registered,
     RunFile,
     TimeStep,
     Vector3,
 )
 from flagellum.config.errors import ConfigError, fmt, key_name, suggest, type_name
+from flagellum.registry import DRIVING_LAWS, HYDRODYNAMICS, ROD_MODELS
 
 Vector = Annotated[tuple[float, float, float], Vector3()]
 Positive = Annotated[float, Real()]
@@ -176,7 +178,8 @@ class FilamentConfig(Section):
     spacing: Positive = 0.02
     bending_stiffness: Positive = 1.0
     twist_stiffness: Positive = 1.0
-    model: Annotated[Literal["kirchhoff", "cosserat"], Choice()] = "kirchhoff"
+    #: a name of :data:`flagellum.registry.ROD_MODELS` ("kirchhoff", "cosserat", …)
+    model: Annotated[str, Registered(ROD_MODELS)] = "kirchhoff"
     shear_stiffness: Annotated[float | tuple[float, float] | None, RealOrPair(
         "force; S_2, S_3 along d2, d3")] = None
     axoneme_diameter: Annotated[float | None, Real(what="length")] = None
@@ -212,7 +215,8 @@ class FluidConfig(Section):
     section: ClassVar[str] = "fluid"
 
     viscosity: Positive = 1.0
-    model: Annotated[Literal["rpy", "rft"], Choice()] = "rpy"
+    #: a name of :data:`flagellum.registry.HYDRODYNAMICS` ("rpy", "rft", …)
+    model: Annotated[str, Registered(HYDRODYNAMICS)] = "rpy"
     tensors: Annotated[Literal["swan-brady", "authors"], Choice()] = "swan-brady"
     wall_height: Annotated[float | None, Real(what="omit the key for free space")] = None
 
@@ -223,13 +227,26 @@ class FluidConfig(Section):
 
 
 class DrivingConfig(Section):
-    """``[driving]``: the travelling wave of active moments, components along (d1, d2, d3)."""
+    """``[driving]``: the law of the active moments (``law``, a name of
+    :data:`flagellum.registry.DRIVING_LAWS`: the travelling wave by default, or the
+    Cosserat rod's sliding control) and the travelling wave's sperm numbers, amplitudes
+    and wavenumbers, components along (d1, d2, d3). ``law`` is absent from
+    :meth:`to_dict` when it is the travelling wave, so that the TOML and sweep run key of
+    every configuration written before it existed are unchanged."""
 
     section: ClassVar[str] = "driving"
 
     S: Vector = (0.0, 0.0, 9.0)
     A: Vector = (0.0, 0.0, 15.0)
     k: Vector = (0.0, 0.0, 4.0 * math.pi)
+    law: Annotated[str, Registered(DRIVING_LAWS)] = "travelling_wave"
+
+    def to_dict(self) -> dict[str, Any]:
+        """As :meth:`Section.to_dict`, without ``law`` when it is the travelling wave."""
+        out = super().to_dict()
+        if out.get("law") == "travelling_wave":
+            del out["law"]
+        return out
 
     @field_validator("S", mode="after")
     @classmethod
@@ -371,7 +388,7 @@ class PhysicalConfig(Section):
 
 class AxonemeConfig(Section):
     """``[axoneme]``: the motors of the Cosserat rod (only with ``[filament] model =
-    "cosserat"``): the ``[driving]`` moment, or the sliding control of eq. 8.15,
+    "cosserat"``) under ``[driving] law = "sliding_control"``: the sliding control of eq. 8.15,
     ``f^a + α ∂f^a/∂t = f0 + β Δ + γ ∂Δ/∂t``, with the optional saturation
     ``− κ3 Δ³`` on its right-hand side (``cubic_gain``, force / length⁴, ≥ 0; default 0,
     the linear law, and then absent from :meth:`to_dict`, so that the TOML and sweep run
@@ -379,7 +396,6 @@ class AxonemeConfig(Section):
 
     section: ClassVar[str] = "axoneme"
 
-    driving: Annotated[Literal["prescribed", "sliding_control"], Choice()] = "prescribed"
     alpha: Annotated[float, Real("non-negative", what="α is a relaxation time")] = 0.0
     beta: Annotated[float, Real("none", what="force / length²")] = 0.0
     gamma: Annotated[float, Real("none", what="force × time / length²")] = 0.0

@@ -4,6 +4,7 @@ them, and the quantities derived from them (frequency, period, step, run length)
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping
 from typing import Any, Literal
 
@@ -27,7 +28,7 @@ from flagellum.config.sections import (
     SolverConfig,
     TimeConfig,
 )
-from flagellum.driving import angular_frequency
+from flagellum.driving import angular_frequency, drive_period
 
 #: Default ``[time] dt`` when neither ``dt`` nor ``steps_per_beat`` is given:
 #: a positive float or the string ``"reference"`` (``μ ΔL⁴ / K_B``).
@@ -103,11 +104,47 @@ def _check_reference_method(tim: TimeConfig, sol: SolverConfig) -> None:
                           "leave it out.", "[solver] jacobian")
 
 
-def _check_cosserat(fil: FilamentConfig, axo: AxonemeConfig) -> None:
+#: the old spelling of ``[driving] law``: ``[axoneme] driving`` -> the law it names
+OLD_LAW_SPELLING = {"prescribed": "travelling_wave", "sliding_control": "sliding_control"}
+
+
+def _old_law_spelling(data: Mapping[str, Any]) -> Mapping[str, Any]:
+    """``data`` with ``[axoneme] driving`` (the old spelling) moved to ``[driving] law``,
+    saying so in one line (a :class:`FutureWarning`)."""
+    axo = data.get("axoneme")
+    if not isinstance(axo, Mapping) or "driving" not in axo:
+        return data
+    old = axo["driving"]
+    key = "[axoneme] driving"
+    law = OLD_LAW_SPELLING.get(old) if isinstance(old, str) else None
+    if law is None:
+        allowed = ", ".join(f'"{o}"' for o in OLD_LAW_SPELLING)
+        raise ConfigError(f"{key} = {fmt(old)} is not a valid choice. Allowed values: "
+                          f"{allowed} (the old spelling of [driving] law).", key)
+    drv = data.get("driving")
+    drv = dict(drv) if isinstance(drv, Mapping) else ({} if drv is None else drv)
+    if isinstance(drv, dict):
+        given = drv.get("law")
+        if given is not None and given != law:
+            raise ConfigError(f'{key} = "{old}" and [driving] law = {fmt(given)} disagree; '
+                              f"give [driving] law alone.", "[driving] law")
+        drv["law"] = law
+    warnings.warn(f'{key} = "{old}" is now written [driving] law = "{law}"',
+                  FutureWarning, stacklevel=2)
+    return {**data, "axoneme": {k: v for k, v in axo.items() if k != "driving"},
+            "driving": drv}
+
+
+def _check_cosserat(fil: FilamentConfig, axo: AxonemeConfig, drv: DrivingConfig) -> None:
     """The rules between the Cosserat rod's keys (``[filament] model``, ``shear_stiffness``,
-    ``axoneme_diameter`` and ``[axoneme]``): the shearable rod needs its shear stiffness,
-    the sliding control its axoneme diameter, and the Kirchhoff rod takes none of them."""
-    if fil.model == "kirchhoff":
+    ``axoneme_diameter``, ``[axoneme]`` and ``[driving] law = "sliding_control"``): the
+    shearable rod needs its shear stiffness, the sliding control its axoneme diameter,
+    and the Kirchhoff rod takes none of them."""
+    if drv.law == "sliding_control" and fil.model != "cosserat":
+        raise ConfigError('[driving] law = "sliding_control" drives the shearable rod\'s '
+                          'motors: set [filament] model = "cosserat", or leave the law out '
+                          "(the travelling wave).", "[driving] law")
+    if fil.model != "cosserat":
         if fil.base != "free":
             raise ConfigError('[filament] base = "clamped" is only available for the shearable '
                               'rod: set [filament] model = "cosserat", or base = "free" (the '
@@ -125,8 +162,8 @@ def _check_cosserat(fil: FilamentConfig, axo: AxonemeConfig) -> None:
         raise ConfigError('[filament] shear_stiffness is required with model = "cosserat" '
                           "(force; one number > 0 or a pair [S_2, S_3]).",
                           "[filament] shear_stiffness")
-    if axo.driving == "sliding_control" and fil.axoneme_diameter is None:
-        raise ConfigError("[filament] axoneme_diameter is required with [axoneme] driving = "
+    if drv.law == "sliding_control" and fil.axoneme_diameter is None:
+        raise ConfigError("[filament] axoneme_diameter is required with [driving] law = "
                           '"sliding_control" (a_t, length > 0).', "[filament] axoneme_diameter")
 
 
@@ -257,11 +294,12 @@ class SimulationConfig(Frozen):
         for name, value in data.items():
             if name not in SECTIONS:
                 raise _unknown_section(name, value)
+        data = _old_law_spelling(data)
         sec: dict[str, Any] = {name: _section_instance(name, data.get(name))
                                for name in SECTIONS}
         fil, flu, drv = sec["filament"], sec["fluid"], sec["driving"]
         tim, sol, phy = sec["time"], sec["solver"], sec["physical"]
-        _check_cosserat(fil, sec["axoneme"])
+        _check_cosserat(fil, sec["axoneme"], drv)
         if phy.frequency_hz is not None or phy.moment_amplitude_pn_um is not None:
             drv = sec["driving"] = _physical_driving(phy, drv, data.get("driving"))
 
@@ -384,8 +422,7 @@ class SimulationConfig(Frozen):
     @property
     def beat_period(self) -> float | None:
         """Period ``2π / drive_frequency`` of the fastest component (time); ``None`` if undriven."""
-        w = self.drive_frequency
-        return 2.0 * math.pi / w if w > 0 else None
+        return drive_period(self.angular_frequencies)
 
     @property
     def reference_dt(self) -> float:

@@ -26,7 +26,7 @@ CLAMP_ROTATION: float = 1e5
 def sliding_control(cfg: SimulationConfig) -> SlidingControl | None:
     """The ``[axoneme]`` PID law, or None when the driving is the prescribed moment."""
     a = cfg.axoneme
-    if a.driving != "sliding_control":
+    if cfg.driving.law != "sliding_control":
         return None
     return SlidingControl(alpha=a.alpha, beta=a.beta, gamma=a.gamma,
                           axoneme_diameter=float(cfg.filament.axoneme_diameter),

@@ -278,6 +278,8 @@ class RFT(_MobilityModel):
     #: block diagonal, each block ``(1/C_t − 1/C_n) t tᵀ + I/C_n`` and ``I/(8πμa³)``: the
     #: products ``t_p t_q`` commute, so ``M = Mᵀ`` bit for bit
     symmetric = True
+    #: one 6 × 6 block per segment, no interaction: the solver uses the local Jacobian
+    local = True
 
     def mobility(self, positions: np.ndarray, tangents: np.ndarray,
                  out: np.ndarray | None = None) -> np.ndarray:
@@ -317,6 +319,24 @@ class RFT(_MobilityModel):
             f"RFT(radius={self.radius!r}, viscosity={self.viscosity!r}, "
             f"spacing={self.spacing!r}, length={self.length!r}, wall={self.wall!r})"
         )
+
+
+def rpy_from_config(cfg) -> RPY:
+    """``[fluid] model = "rpy"`` (:data:`flagellum.registry.HYDRODYNAMICS`): RPY spheres of
+    the filament's radius, with the wall and the tensors of ``[fluid]``."""
+    return make_hydrodynamics("rpy", **_fluid_settings(cfg))
+
+
+def rft_from_config(cfg) -> RFT:
+    """``[fluid] model = "rft"`` (:data:`flagellum.registry.HYDRODYNAMICS`): resistive force
+    theory with the filament's radius, spacing and length, and the wall of ``[fluid]``."""
+    return make_hydrodynamics("rft", **_fluid_settings(cfg))
+
+
+def _fluid_settings(cfg) -> dict:
+    f = cfg.filament
+    return {"radius": f.radius, "viscosity": cfg.fluid.viscosity, "spacing": f.spacing,
+            "length": cfg.length, "wall": cfg.wall, "tensors": cfg.fluid.tensors}
 
 
 def make_hydrodynamics(

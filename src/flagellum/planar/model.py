@@ -36,10 +36,9 @@ import numpy as np
 from scipy.linalg import solve_banded
 
 from flagellum.config import ConfigError, SimulationConfig
-from flagellum.driving import TravellingWave
+from flagellum.driving import TravellingWave, travelling_wave_from_config
 from flagellum.hydro import RPY, Hydrodynamics
 from flagellum.hydro.rft import rft_coefficients
-from flagellum.simulation import build_driving
 
 
 @dataclass(frozen=True)
@@ -328,9 +327,16 @@ def planar_rod(cfg: SimulationConfig) -> PlanarRod:
     ------
     ConfigError
         If the configuration cannot stay planar or is not a free-space model: driving along
-        ``d1`` or ``d2``, or a wall.
+        ``d1`` or ``d2``, a law other than the travelling wave, a rod other than the
+        Kirchhoff rod, or a wall.
     """
     d = cfg.driving
+    if d.law != "travelling_wave":
+        raise ConfigError(f'[driving] law: the planar model takes "travelling_wave" only; got '
+                          f"{d.law!r}.", "[driving] law")
+    if cfg.filament.model != "kirchhoff":
+        raise ConfigError(f'[filament] model: the planar model is the Kirchhoff rod '
+                          f'("kirchhoff") only; got {cfg.filament.model!r}.', "[filament] model")
     if any(float(x) != 0.0 for x in (*d.A[:2], *d.S[:2])):
         raise ConfigError("[driving]: the planar model drives along d3 only; S and A along d1 "
                           f"and d2 must be 0 (got S = {list(d.S)}, A = {list(d.A)}).", "[driving]")
@@ -348,7 +354,7 @@ def planar_rod(cfg: SimulationConfig) -> PlanarRod:
         bending_stiffness=f.bending_stiffness, twist_stiffness=f.twist_stiffness,
         viscosity=mu, inv_ct=inv_ct, inv_cn=inv_cn,
         rotational_mobility=1.0 / (8.0 * np.pi * mu * f.radius**3),
-        driving=build_driving(cfg),
+        driving=travelling_wave_from_config(cfg),
         hydrodynamics=(RPY(f.radius, mu, wall=False, tensors=cfg.fluid.tensors)
                        if cfg.fluid.model == "rpy" else None),
     )

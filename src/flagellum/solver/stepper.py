@@ -192,7 +192,7 @@ class Stepper(HalvingSteps):
         (S = 2, A = 20, k = 2π: 1.9× faster). With the authors' couplings, whose
         mobility of overlapping segments is not positive, it made 5 of 7 starts at
         A >= 22.5 (k = 2π) fail within 1.3 beats against 3 of 7 without, so
-        :func:`~flagellum.simulation.build_stepper` turns it off for them.
+        :func:`~flagellum.problem.kirchhoff_stepper` turns it off for them.
     """
 
     def __init__(

@@ -14,8 +14,8 @@ import numpy as np
 
 from flagellum.config import SimulationConfig
 from flagellum.planar.orbit import PeriodicOrbit
+from flagellum.problem import build_stepper
 from flagellum.rotations import exp_map_many, frames, quat_mul_many
-from flagellum.simulation import build_stepper
 from flagellum.state import RodState
 
 

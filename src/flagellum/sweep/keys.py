@@ -27,10 +27,16 @@ def _digest(data: Any) -> str:
 def _keyed_settings(cfg: SimulationConfig) -> dict[str, Any]:
     """``cfg.to_dict()`` without ``[time] order = 2``: the BDF2 was the only order before
     the key existed, so a BDF2 configuration keeps the key it had then (a catalogue of that
-    time goes on with ``order = 2`` in its base)."""
+    time goes on with ``order = 2`` in its base). The Cosserat rod's driving law is keyed
+    in its old spelling, ``[axoneme] driving = "prescribed" | "sliding_control"``, for the
+    same reason."""
     data = cfg.to_dict()
     if data["time"].get("order") == 2:
         del data["time"]["order"]
+    if "axoneme" in data and cfg.driving.law in ("travelling_wave", "sliding_control"):
+        data["driving"].pop("law", None)
+        data["axoneme"]["driving"] = ("sliding_control" if cfg.driving.law == "sliding_control"
+                                      else "prescribed")
     return data
 
 
