@@ -47,6 +47,7 @@ from flagellum.analysis.kinematics import (
     swimming,
     wall_height,
 )
+from flagellum.analysis.measures import measure_values
 from flagellum.analysis.modes import (
     Modes,
     Recurrence,
@@ -55,7 +56,13 @@ from flagellum.analysis.modes import (
     recurrence,
 )
 from flagellum.analysis.pod import pod
-from flagellum.analysis.trajectory import Trajectory, TrajectoryError, from_array, read_trajectory
+from flagellum.analysis.trajectory import (
+    Trajectory,
+    TrajectoryError,
+    from_array,
+    from_dataset,
+    read_trajectory,
+)
 from flagellum.analysis.window import (
     MIN_FRAMES,
     Record,
@@ -78,12 +85,20 @@ __all__ = [
 N_POD_REPORTED = 6
 
 
+def _is_dataset(source: Any) -> bool:
+    """Whether ``source`` is an ``xarray.Dataset`` (without importing xarray for arrays)."""
+    return type(source).__name__ == "Dataset" and hasattr(source, "data_vars")
+
+
 def load(source: Any, frame_rate: float | None = None) -> Trajectory:
-    """A :class:`Trajectory` from a path, a Trajectory, or an array (with ``frame_rate``).
+    """A :class:`Trajectory` from a path, a Dataset, a Trajectory, or an array (with
+    ``frame_rate``).
 
     Parameters
     ----------
-    source : str, path-like, Trajectory or array_like (T, P, D)
+    source : str, path-like, xarray.Dataset, Trajectory or array_like (T, P, D)
+        A run folder or trajectory file; the Dataset that :func:`flagellum.simulate`
+        returns or :func:`flagellum.store.open_run` opens; a Trajectory; or centrelines.
     frame_rate : float, optional
         Frames per time unit, required for a plain array.
     """
@@ -91,8 +106,12 @@ def load(source: Any, frame_rate: float | None = None) -> Trajectory:
         return source
     if isinstance(source, (str, os.PathLike)):
         return read_trajectory(source)
+    if _is_dataset(source):
+        return from_dataset(source)
     if frame_rate is None:
-        raise TrajectoryError("a plain array of centrelines needs a frame_rate.")
+        raise TrajectoryError("a plain array of centrelines needs a frame_rate (or give a "
+                              "run folder, a trajectory file, a Trajectory or the Dataset "
+                              "of flagellum.simulate / flagellum.store.open_run).")
     return from_array(source, frame_rate=frame_rate)
 
 
@@ -263,7 +282,9 @@ class BeatReport:
         ``roll_rate`` (turns of the beat plane per beat, right-handed about the
         swimming direction), ``mean_curvature`` and ``mean_abs_torsion`` (inverse
         length units), ``accumulation_height`` (units of L), and the deciding
-        numbers (``docs/analysis.md`` lists them all). Quantities that do not apply
+        numbers (``docs/analysis.md`` lists them all), and ``measures`` (name ->
+        value) where analysis measures are registered
+        (:data:`flagellum.analysis.measures.MEASURES`). Quantities that do not apply
         are None; non-finite numbers become None.
         """
         rec, m, r, sw, ro, sh = (self.record, self.modes, self.recurrence, self.swimming,
@@ -370,6 +391,9 @@ class BeatReport:
             "physical": physical or None,
             "notes": list(self.notes),
         }
+        measures = measure_values(self)
+        if measures:  # the registered analysis measures (flagellum.analysis.measures)
+            report["measures"] = measures
         return _finite(report)
 
     def to_dataset(self):
@@ -491,10 +515,11 @@ def beat_report(
 
     Parameters
     ----------
-    source : str, path-like, Trajectory or array_like (T, P, 2 or 3)
-        Trajectory file (``time`` and ``position`` in the root group, e.g. a run file
-        or a ``flagellum track`` file), object, or plain array of centrelines (then
-        ``frame_rate`` is required).
+    source : str, path-like, xarray.Dataset, Trajectory or array_like (T, P, 2 or 3)
+        A run folder or trajectory file (``time`` and ``position`` in the root group, e.g.
+        a run file or a ``flagellum track`` file), the Dataset that
+        :func:`flagellum.simulate` returns or :func:`flagellum.store.open_run` opens, a
+        Trajectory, or a plain array of centrelines (then ``frame_rate`` is required).
     skip_cycles : float
         Beat cycles discarded at the start (transient). Cycles are driving
         periods when the driving frequency is known, else measured beat periods.

@@ -19,12 +19,19 @@ from typing import Any
 
 import numpy as np
 
-from flagellum.store import TrajectoryError, read_centrelines, with_exactness, write_centrelines
+from flagellum.store import (
+    TrajectoryError,
+    dataset_centrelines,
+    read_centrelines,
+    with_exactness,
+    write_centrelines,
+)
 
 __all__ = [
     "Trajectory",
     "TrajectoryError",
     "from_array",
+    "from_dataset",
     "read_trajectory",
     "write_trajectory",
 ]
@@ -241,6 +248,36 @@ def read_trajectory(path: str | os.PathLike) -> Trajectory:
     """
     path = str(Path(path))
     data, attrs = read_centrelines(path)
+    return _from_centrelines(data, attrs, path)
+
+
+def from_dataset(ds: Any) -> Trajectory:
+    """A trajectory from an open ``xarray.Dataset``: the one :func:`flagellum.simulate`
+    returns, a run opened with :func:`flagellum.store.open_run`, or any Dataset with
+    variables ``time`` (T,) and ``position`` (T, P, D).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+
+    Returns
+    -------
+    Trajectory
+        As :func:`read_trajectory` gives for the same data in a file; its ``source`` is
+        the Dataset's ``source`` encoding (the file it was opened from) or ``""``.
+
+    Raises
+    ------
+    TrajectoryError
+        Without ``time``/``position``, or with inconsistent shapes.
+    """
+    source = str(getattr(ds, "encoding", {}).get("source", ""))
+    data, attrs = dataset_centrelines(ds, source or "the Dataset")
+    return _from_centrelines(data, attrs, source)
+
+
+def _from_centrelines(data: dict, attrs: dict, path: str) -> Trajectory:
+    """The trajectory of :func:`flagellum.store.read_centrelines`'s arrays and attributes."""
     time = np.asarray(data["time"])
     if time.dtype.kind not in "iuf":
         raise TrajectoryError(f"'time' in {path} must be numeric; got dtype {time.dtype}.")

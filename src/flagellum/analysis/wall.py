@@ -43,8 +43,9 @@ def wall_report(source: Any, window_beats: float = 20.0, skip_cycles: float = 0.
 
     Parameters
     ----------
-    source : str, path-like or Trajectory
-        A run file (or trajectory) with ``wall = 1`` and a driving frequency.
+    source : str, path-like, xarray.Dataset or Trajectory
+        A run folder or file, an open run, the Dataset of :func:`flagellum.simulate`, or
+        a trajectory, with ``wall = 1`` and a driving frequency.
     window_beats : float
         Beats per classification window (> 0); the last, incomplete window is dropped
         when shorter than half a window.

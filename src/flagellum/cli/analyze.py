@@ -21,14 +21,13 @@ import typer
 from flagellum.cli._app import app
 from flagellum.cli._errors import EXIT_BAD_INPUT, EXIT_BUG, fail
 from flagellum.cli._output import (
-    atomic_output,
     check_output,
     check_outputs,
     interrupted,
-    partial_path,
     terminate_as_interrupt,
     write_failed,
 )
+from flagellum.store.atomic import replaced_atomically, temporary_name
 
 SKIP_HELP = "Beat cycles discarded at the start (transient) before analysing."
 DRIVE_HELP = (
@@ -137,6 +136,7 @@ def _summary(report: dict) -> None:
             ("accumulation height (L)", fmt(report["accumulation_height"])),
             ("", report.get("accumulation_reason") or ""),
         ]
+    rows += [(f"measure {name}", fmt(v)) for name, v in (report.get("measures") or {}).items()]
     for k, v in rows:
         table.add_row(k, v)
     Console().print(table)
@@ -146,6 +146,8 @@ def _summary(report: dict) -> None:
 
 def table_row(report: dict | None, source: str, error: str | None = None) -> dict[str, Any]:
     """One row of the ``--table`` CSV from an analysis report (or an error)."""
+    from flagellum.analysis.measures import MEASURES
+
     row: dict[str, Any] = {}
     report = report or {}
     units = report.get("units") or {}
@@ -166,6 +168,9 @@ def table_row(report: dict | None, source: str, error: str | None = None) -> dic
             row[key] = source
         else:
             row[key] = report.get(key)
+    for name in MEASURES.names():  # the registered measures' numbers (lists are left out)
+        value = (report.get("measures") or {}).get(name)
+        row[f"measure_{name}"] = value if isinstance(value, (int, float)) else None
     return row
 
 
@@ -242,7 +247,7 @@ def analyze_command(
             rows.append(table_row(None, str(path), error="see stderr"))
     if table is not None:
         try:
-            with atomic_output(table) as partial:
+            with replaced_atomically(table, sync=False, keep_ending=True) as partial:
                 _write_table(rows, partial)
         except KeyboardInterrupt:
             interrupted(f"nothing was written to {table}")
@@ -292,7 +297,7 @@ def plot_command(
         import shutil
 
         a = beat_report(path, skip_cycles=skip_cycles, drive_frequency=drive_frequency)
-        staging = partial_path(output)
+        staging = temporary_name(output, keep_ending=True)
         try:
             written = save_figures(a, staging, dpi=dpi, fmt=fmt)
             output.mkdir(exist_ok=True)
@@ -335,7 +340,7 @@ def animate_command(
     check_output(output, force=force)
 
     def run() -> Path:
-        with atomic_output(output) as partial:
+        with replaced_atomically(output, sync=False, keep_ending=True) as partial:
             animate(path, partial, fps=fps, cycles=cycles, max_frames=max_frames,
                     skip_cycles=skip_cycles, drive_frequency=drive_frequency)
         return output

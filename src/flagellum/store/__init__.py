@@ -20,6 +20,7 @@ from __future__ import annotations
 from flagellum.store.checkpoint import Checkpoint
 from flagellum.store.errors import RunFileError, TrajectoryError
 from flagellum.store.files import (
+    dataset_centrelines,
     load_dataset,
     read_centrelines,
     read_variables,
@@ -56,6 +57,7 @@ __all__ = [
     "iter_run_chunks",
     "load_dataset",
     "open_run",
+    "dataset_centrelines",
     "read_centrelines",
     "read_checkpoint",
     "read_frame",

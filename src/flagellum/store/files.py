@@ -138,6 +138,42 @@ def read_centrelines(path: str | os.PathLike[str]) -> tuple[dict[str, np.ndarray
     return data, with_exactness(attrs)
 
 
+def dataset_centrelines(ds, name: str = "the Dataset") -> tuple[dict[str, np.ndarray], dict]:
+    """The arrays the analysis needs from an open ``xarray.Dataset`` (the one
+    :func:`flagellum.simulate` returns, :func:`flagellum.store.open_run` opens, or any with
+    variables ``time`` and ``position``), as :func:`read_centrelines` gives them.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        With variables ``time`` (T,) and ``position`` (T, P, D); ``quaternion`` and
+        ``valid`` where present.
+    name : str
+        What the error messages call it.
+
+    Returns
+    -------
+    data : dict of ndarray
+    attributes : dict
+        Root attributes as plain values, with ``exact_positions`` set.
+
+    Raises
+    ------
+    TrajectoryError
+        Without ``time`` or ``position``.
+    """
+    names = set(ds.variables)
+    missing = [k for k in ("time", "position") if k not in names]
+    if missing:
+        raise TrajectoryError(
+            f"{name} has no variable {' or '.join(repr(m) for m in missing)}; the "
+            "analysis needs 'time' and 'position' (frames, points, 2 or 3)."
+        )
+    data = {k: np.asarray(ds[k].values) for k in _CENTRELINE_VARIABLES if k in names}
+    attrs = {k: plain_value(v) for k, v in ds.attrs.items() if not k.startswith("_")}
+    return data, with_exactness(attrs)
+
+
 def read_variables(path: str | os.PathLike[str], names: tuple[str, ...]) -> dict[str, np.ndarray]:
     """Those of ``names`` that a single trajectory file holds as root-group variables.
 
@@ -193,14 +229,5 @@ def _read_xarray(path: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
             f"nor NetCDF-3: {type(exc).__name__})."
         ) from exc
     with ds:
-        names = set(ds.variables)
-        missing = [k for k in ("time", "position") if k not in names]
-        if missing:
-            raise TrajectoryError(
-                f"{path} has no variable {' or '.join(repr(m) for m in missing)}; the "
-                "analysis needs 'time' and 'position' (frames, points, 2 or 3)."
-            )
-        data = {k: np.asarray(ds[k].values) for k in _CENTRELINE_VARIABLES if k in names}
-        attrs = {k: plain_value(v) for k, v in ds.attrs.items() if not k.startswith("_")}
-    return data, attrs
+        return dataset_centrelines(ds, path)
 

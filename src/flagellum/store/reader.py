@@ -178,7 +178,9 @@ def open_run(path: str | os.PathLike[str]) -> xr.Dataset:
         If it cannot be read as a run.
     """
     arrays, attrs = read_run(path)
-    return frames_dataset(arrays, attrs, _extra_attributes(Path(path), attrs))
+    ds = frames_dataset(arrays, attrs, _extra_attributes(Path(path), attrs))
+    ds.encoding["source"] = str(path)  # as xarray.open_dataset records a file's
+    return ds
 
 
 def _extra_attributes(path: Path, attrs: dict[str, Any]) -> dict[str, dict[str, Any]]:

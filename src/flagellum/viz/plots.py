@@ -2,8 +2,9 @@
 
 Every function takes an :class:`~flagellum.analysis.report.BeatReport` (from
 :func:`flagellum.analysis.beat_report`) and returns a :class:`matplotlib.figure.Figure`;
-:func:`save_figures` writes them all as PNG files, which is what
-``flagellum plot RUN.nc -o DIR`` does. Time axes are in beat cycles (periods of
+:func:`save_figures` writes them all as PNG files (of a BeatReport, or of a run folder,
+an open run or the Dataset of :func:`flagellum.simulate`, which it analyses first), which
+is what ``flagellum plot RUN.nc -o DIR`` does. Time axes are in beat cycles (periods of
 the driving, or of the measured beat when the driving is unknown), arclength in
 units of the filament length.
 """
@@ -11,12 +12,13 @@ units of the filament length.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
-from flagellum.analysis.report import BeatReport
+from flagellum.analysis.report import BeatReport, beat_report
 
 
 def _figure(width: float = 7.0, height: float = 4.5) -> Figure:
@@ -323,18 +325,24 @@ FIGURES = {
 }
 
 
-def save_figures(a: BeatReport, outdir: str | Path, dpi: int = 120, fmt: str = "png") -> list[Path]:
+def save_figures(a: Any, outdir: str | Path, dpi: int = 120, fmt: str = "png",
+                 **compute_kwargs: Any) -> list[Path]:
     """Write every figure of :data:`FIGURES` as ``outdir/<name>.<fmt>``.
 
     Parameters
     ----------
-    a : BeatReport
+    a : BeatReport, or anything :func:`flagellum.analysis.beat_report` accepts
+        The analysis, or the run to analyse: a run folder or file, an open run, the
+        Dataset that :func:`flagellum.simulate` returns.
     outdir : str or Path
         Created if needed.
     dpi : int
         Resolution of PNGs (and of the rasterised kymographs in PDF/SVG).
     fmt : str
         ``"png"``, ``"pdf"`` or ``"svg"``.
+    **compute_kwargs
+        Passed to :func:`~flagellum.analysis.beat_report` when ``a`` is not a
+        BeatReport (e.g. ``skip_cycles``).
 
     Returns
     -------
@@ -343,6 +351,7 @@ def save_figures(a: BeatReport, outdir: str | Path, dpi: int = 120, fmt: str = "
     """
     if fmt not in ("png", "pdf", "svg"):
         raise ValueError(f"figure format {fmt!r}: use png, pdf or svg")
+    a = a if isinstance(a, BeatReport) else beat_report(a, **compute_kwargs)
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
     written = []
