@@ -21,11 +21,11 @@ from flagellum.cli._errors import (
     EXIT_INTERRUPTED,
     EXIT_OK,
 )
-from flagellum.cli._output import atomic_output, partial_path
 from flagellum.imaging import synthetic_video
 from flagellum.imaging.video import write_video
 from flagellum.simulation import OutputExistsError, simulate
 from flagellum.store import run_status
+from flagellum.store.atomic import replaced_atomically, temporary_name, write_text_atomically
 
 runner = CliRunner()
 UNWRITABLE = "/proc/flagellum-test"  # no file can be created in /proc, even by root
@@ -195,18 +195,39 @@ def test_interrupted_render_leaves_nothing_and_says_so(files, tmp_path, monkeypa
     _no_partials(tmp_path)
 
 
-def test_atomic_output_keeps_the_old_file_when_the_writer_fails(tmp_path):
+@pytest.mark.parametrize("sync", [True, False])
+def test_the_atomic_writer_keeps_the_old_file_when_the_writer_fails(tmp_path, sync):
     out = tmp_path / "x.txt"
     out.write_text("old")
-    with pytest.raises(RuntimeError), atomic_output(out) as partial:
-        assert partial == partial_path(out) and partial.name.endswith("x.txt")
+    with pytest.raises(RuntimeError), \
+            replaced_atomically(out, sync=sync, keep_ending=True) as partial:
+        assert partial == temporary_name(out, keep_ending=True) and partial.name.endswith("x.txt")
         partial.write_text("half")
         raise RuntimeError
     assert out.read_text() == "old"
     _no_partials(tmp_path)
-    with atomic_output(out) as partial:
+    with replaced_atomically(out, sync=sync) as partial:
+        assert partial.name.endswith(".tmp") and partial.name.startswith(".x.txt.")
         partial.write_text("new")
     assert out.read_text() == "new"
+    with replaced_atomically(out, sync=sync):
+        pass  # a writer that writes nothing leaves the file as it was
+    assert out.read_text() == "new"
+    write_text_atomically(out, "text")
+    assert out.read_text() == "text"
+    _no_partials(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.txt"]
+
+
+def test_the_atomic_writer_replaces_a_folder_whole(tmp_path):
+    out = tmp_path / "figures"
+    out.mkdir()
+    (out / "old.png").write_text("old")
+    with replaced_atomically(out) as partial:
+        partial.mkdir()
+        (partial / "new.png").write_text("new")
+    assert [p.name for p in out.iterdir()] == ["new.png"]
+    _no_partials(tmp_path)
 
 
 def test_track_with_no_valid_frame_is_an_error_and_writes_nothing(tmp_path):
@@ -265,7 +286,7 @@ def test_sigterm_becomes_an_interrupt_that_removes_the_partial_file(tmp_path):
 
     out = tmp_path / "x.tif"
     with pytest.raises(KeyboardInterrupt, match="SIGTERM"), terminate_as_interrupt(), \
-            atomic_output(out) as partial:
+            replaced_atomically(out, sync=False, keep_ending=True) as partial:
         partial.write_bytes(b"half")
         os.kill(os.getpid(), signal.SIGTERM)
     assert not out.exists()

@@ -34,7 +34,7 @@ def test_sea_urchin_chapter_4_viscosity_ratios():
     """Ch. 4: 1500 and 4000 times the viscosity of water give about 6 and 8 times S."""
     assert S_of(1500.0) / S_of(1.0) == pytest.approx(6.0, abs=0.25)
     assert S_of(4000.0) / S_of(1.0) == pytest.approx(8.0, abs=0.1)
-    # "initial Swimming numbers of 2-3" then give helical beating at S 12-19
+    # "initial sperm numbers of 2-3" then give helical beating at S 12-19
     assert 12.0 < 2.0 * 1500**0.25 and 3.0 * 1500**0.25 < 19.0
 
 

@@ -17,7 +17,6 @@ when the package folder is read-only) are not touched.
 from __future__ import annotations
 
 import hashlib
-import os
 from pathlib import Path
 
 PACKAGE = Path(__file__).resolve().parent
@@ -86,9 +85,9 @@ def refresh(package: Path = PACKAGE, stamp: Path | None = None) -> bool:
             pass
     try:
         stamp.parent.mkdir(exist_ok=True)
-        tmp = stamp.with_name(f".{stamp.name}.{os.getpid()}.tmp")
-        tmp.write_text(current + "\n")
-        os.replace(tmp, stamp)
+        from flagellum.store.atomic import write_text_atomically
+
+        write_text_atomically(stamp, current + "\n", sync=False)
     except OSError:  # a read-only installation: numba caches elsewhere, nothing to keep
         pass
     return bool(stale)

@@ -5,7 +5,7 @@ The model is dimensionless (thesis ch. 3): with the filament length ``L``, the
 viscosity ``μ``, the bending stiffness ``K_B``, the angular frequency of the active
 moment wave ``ω = 2π f`` and its amplitude ``M0``,
 
-    S = L (μ ω / K_B)^(1/4)          (the Swimming number)
+    S = L (μ ω / K_B)^(1/4)          (the sperm number)
     A = M0 L / K_B
 
 and the elastohydrodynamic time ``μ L⁴ / K_B`` is the time unit of a configuration
@@ -102,7 +102,7 @@ def swimming_number(length_um: float, viscosity_mpas: float, bending_stiffness_p
 
 def beat_frequency(S: float, length_um: float, viscosity_mpas: float,
                    bending_stiffness_pn_um2: float) -> float:
-    """The drive frequency (Hz) of Swimming number ``S``: ``S⁴ K_B / (2π μ L⁴)``."""
+    """The drive frequency (Hz) of sperm number ``S``: ``S⁴ K_B / (2π μ L⁴)``."""
     omega = angular_frequency(
         _positive("S", S), length=_positive("length_um", length_um),
         bending_stiffness=_positive("bending_stiffness_pn_um2", bending_stiffness_pn_um2),
@@ -137,7 +137,7 @@ class PhysicalScales:
     Attributes
     ----------
     S, A : float or None
-        Swimming number and amplitude (None where the moment or frequency is unknown).
+        Sperm number and amplitude (None where the moment or frequency is unknown).
     frequency_hz : float or None
         Drive frequency f (Hz).
     moment_amplitude_pn_um : float or None

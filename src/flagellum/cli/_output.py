@@ -5,18 +5,20 @@ Every command that writes follows the same three steps, which this module gives:
 1. :func:`check_output` before any work: the output does not exist (or ``--force``
    was given), its folder exists and a file can be created there. Otherwise one
    line on stderr and exit status :data:`~flagellum.cli._errors.EXIT_CANNOT_WRITE`.
-2. :func:`atomic_output` around the writing: the writer writes a hidden partial
-   file next to the output (``.partial-PID-NAME``, which keeps the output's ending,
-   so writers that choose the format from it still work), which is renamed onto the
-   final name only once it is complete; on an error or an interrupt the partial file
-   is removed. The final name therefore never holds a partial file.
+2. :func:`flagellum.store.atomic.replaced_atomically` around the writing (the one
+   atomic writer of the package): the writer writes a hidden partial file next to the
+   output (``.partial-PID-NAME``, which keeps the output's ending, so writers that
+   choose the format from it still work), which is renamed onto the final name only
+   once it is complete; on an error or an interrupt the partial file is removed. The
+   final name therefore never holds a partial file.
 3. :func:`write_failed` / :func:`interrupted` for what can still go wrong (a full
    disk, Ctrl-C): one line naming the path and the reason, and the agreed exit code.
 
->>> from flagellum.cli._output import atomic_output, check_output
+>>> from flagellum.cli._output import check_output
+>>> from flagellum.store.atomic import replaced_atomically
 >>> out = check_output(Path("beat.mp4"), force=False)      # doctest: +SKIP
->>> with atomic_output(out) as partial:                     # doctest: +SKIP
-...     write_the_video(partial)
+>>> with replaced_atomically(out, sync=False, keep_ending=True) as p:  # doctest: +SKIP
+...     write_the_video(p)
 """
 
 from __future__ import annotations
@@ -31,11 +33,9 @@ from typing import NoReturn
 from flagellum.cli._errors import EXIT_CANNOT_WRITE, EXIT_INTERRUPTED, fail
 
 __all__ = [
-    "atomic_output",
     "check_output",
     "check_outputs",
     "interrupted",
-    "partial_path",
     "reason",
     "terminate_as_interrupt",
     "write_failed",
@@ -137,44 +137,6 @@ def check_outputs(paths: Iterable[Path], *, force: bool) -> None:
         check_output(p, force=True)
 
 
-def partial_path(path: Path) -> Path:
-    """The hidden partial file written before it is renamed onto ``path``.
-
-    ``DIR/.partial-PID-NAME``: in the same folder (so the rename is atomic) and with
-    the same ending as ``path`` (``.ome.tif``, ``.mp4``...), for writers that choose
-    the format from the name.
-    """
-    path = Path(path)
-    return path.with_name(f".partial-{os.getpid()}-{path.name}")
-
-
-@contextlib.contextmanager
-def atomic_output(path: Path) -> Iterator[Path]:
-    """Yield a partial path to write; rename it onto ``path`` only when the block succeeds.
-
-    On any exception (an interrupt included) the partial file (or folder) is removed
-    and the exception propagates; ``path`` is left as it was.
-    """
-    path = Path(path)
-    tmp = partial_path(path)
-    try:
-        yield tmp
-    except BaseException:
-        _remove(tmp)
-        raise
-    if not tmp.exists():  # the writer wrote nothing: nothing to put in place
-        return
-    try:
-        if path.is_dir() and tmp.is_dir():
-            import shutil
-
-            shutil.rmtree(path)
-        os.replace(tmp, path)
-    except OSError:
-        _remove(tmp)
-        raise
-
-
 @contextlib.contextmanager
 def terminate_as_interrupt() -> Iterator[None]:
     """Turn SIGTERM into :class:`KeyboardInterrupt` inside the block (main thread only),
@@ -195,11 +157,3 @@ def terminate_as_interrupt() -> Iterator[None]:
         signal.signal(signal.SIGTERM, previous)
 
 
-def _remove(tmp: Path) -> None:
-    with contextlib.suppress(OSError):
-        if tmp.is_dir():
-            import shutil
-
-            shutil.rmtree(tmp)
-        elif tmp.exists():
-            tmp.unlink()

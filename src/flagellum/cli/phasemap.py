@@ -10,7 +10,8 @@ import typer
 
 from flagellum.cli._app import app
 from flagellum.cli._errors import fail
-from flagellum.cli._output import atomic_output, check_output, write_failed
+from flagellum.cli._output import check_output, write_failed
+from flagellum.store.atomic import replaced_atomically
 
 _SUFFIXES = (".png", ".pdf", ".svg")
 
@@ -70,7 +71,7 @@ def phasemap(
             typer.echo(json.dumps(out, indent=1))
         if output is not None:
             try:
-                with atomic_output(output) as partial:
+                with replaced_atomically(output, sync=False, keep_ending=True) as partial:
                     draw(cats, partial, x=x, y=y, growth=growth, highlight=not no_highlight,
                          title=title, stability=linear)
             except OSError as exc:

@@ -11,7 +11,8 @@ import typer
 
 from flagellum.cli._app import app
 from flagellum.cli._errors import fail
-from flagellum.cli._output import atomic_output, check_output, write_failed
+from flagellum.cli._output import check_output, write_failed
+from flagellum.store.atomic import replaced_atomically
 
 
 @app.command()
@@ -68,7 +69,7 @@ def stability(
 
         result, orbit, _, spectrum, history = result
         try:
-            with atomic_output(figure) as partial:
+            with replaced_atomically(figure, sync=False, keep_ending=True) as partial:
                 mode_figure(result, orbit, spectrum, history, partial)
         except OSError as exc:
             write_failed(figure, exc)

@@ -14,12 +14,12 @@ import typer
 from flagellum.cli._app import app
 from flagellum.cli._errors import EXIT_BAD_INPUT, fail
 from flagellum.cli._output import (
-    atomic_output,
     check_output,
     interrupted,
     terminate_as_interrupt,
     write_failed,
 )
+from flagellum.store.atomic import replaced_atomically
 
 
 def _channel(value: str | None):
@@ -131,7 +131,7 @@ def track(
             if overlay is not None:
                 from flagellum.imaging.overlay import write_overlay
 
-                with atomic_output(overlay) as partial:
+                with replaced_atomically(overlay, sync=False, keep_ending=True) as partial:
                     write_overlay(vid, result, partial)
                 kept = f"the overlay is in {overlay}; nothing was written to {out}"
             if result.n_valid == 0:
@@ -142,7 +142,7 @@ def track(
                      f"written to {out}"
                      + (f"; the overlay {overlay} shows what was seen" if overlay else ""),
                      code=EXIT_BAD_INPUT)
-            with atomic_output(out) as partial:
+            with replaced_atomically(out, sync=False, keep_ending=True) as partial:
                 write_track(result, partial)
         except ImagingError as exc:
             _show_warnings(caught)
@@ -330,7 +330,7 @@ def render(
     try:
         with terminate_as_interrupt():
             rendered = render_video(pos, t_s, mic, quaternion=quat, view=_VIEWS[view])
-            with atomic_output(output) as partial:
+            with replaced_atomically(output, sync=False, keep_ending=True) as partial:
                 write_video(rendered.video, partial)
     except ImagingError as exc:
         if "Could not write" in str(exc):

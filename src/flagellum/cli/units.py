@@ -31,7 +31,7 @@ def units_command(
         float | None, typer.Option("--moment", help="Active moment amplitude M0, pN·µm.")
     ] = None,
     s: Annotated[
-        float | None, typer.Option("--S", help="Swimming number, instead of --frequency.")
+        float | None, typer.Option("--S", help="Sperm number, instead of --frequency.")
     ] = None,
     a: Annotated[
         float | None, typer.Option("--A", help="Moment amplitude number, instead of --moment.")
@@ -47,7 +47,7 @@ def units_command(
     from flagellum.units import scales
 
     if frequency is None and s is None:
-        fail("give the drive frequency (--frequency HZ) or the Swimming number (--S)",
+        fail("give the drive frequency (--frequency HZ) or the sperm number (--S)",
              code=EXIT_BAD_INPUT)
     try:
         sc = scales(length, viscosity, stiffness, frequency, moment, S=s, A=a)

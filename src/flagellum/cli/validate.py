@@ -17,7 +17,8 @@ import typer
 
 from flagellum.cli._app import app
 from flagellum.cli._errors import fail
-from flagellum.cli._output import atomic_output, check_output, write_failed
+from flagellum.cli._output import check_output, write_failed
+from flagellum.store.atomic import replaced_atomically
 
 NAMES = ("doublet", "rod-drag", "wall-limits")
 
@@ -75,7 +76,7 @@ def validate_command(
         from flagellum.validation.figures import validation_figure
 
         try:
-            with atomic_output(figure) as partial:
+            with replaced_atomically(figure, sync=False, keep_ending=True) as partial:
                 validation_figure(result, partial)
         except OSError as exc:
             write_failed(figure, exc)

@@ -40,7 +40,7 @@ from pathlib import Path
 import numpy as np
 
 from flagellum.state import RodState
-from flagellum.store.atomic import replaced_atomically, sync_folder
+from flagellum.store.atomic import TEMPORARY_SUFFIX, replaced_atomically, sync_folder
 from flagellum.store.checkpoint import Checkpoint, read_checkpoint_group, write_checkpoint_group
 from flagellum.store.errors import RunFileError
 from flagellum.store.layout import (
@@ -251,7 +251,7 @@ class RunWriter:
                      extras=extras)
         k = writer.chunk_frames
         writer._sealed, rows = divmod(frames, k)
-        for partial in path.glob(".*.tmp"):  # left by a process killed mid-write
+        for partial in path.glob(f".*{TEMPORARY_SUFFIX}"):  # left by a process killed mid-write
             partial.unlink()
         for extra in sorted(path.glob(CHUNK_GLOB)):
             index = int(extra.stem.split("-")[1])
@@ -362,7 +362,7 @@ def remove_run(path: str | os.PathLike[str]) -> None:
     path = Path(path)
     if path.is_dir() and not path.is_symlink():
         strangers = [p.name for p in path.iterdir() if not (
-            p.name == CHECKPOINT_FILE or p.match(CHUNK_GLOB) or p.name.endswith(".tmp"))]
+            p.name == CHECKPOINT_FILE or p.match(CHUNK_GLOB) or p.name.endswith(TEMPORARY_SUFFIX))]
         if strangers:
             raise RunFileError(f"{path} is a folder that is not a run (it holds "
                                f"{', '.join(sorted(strangers)[:3])}); it was left alone.")

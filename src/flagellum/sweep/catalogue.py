@@ -26,8 +26,9 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
+from flagellum.store.atomic import write_text_atomically
 from flagellum.sweep.spec import Point, Sweep
-from flagellum.sweep.worker import read_record, write_atomic
+from flagellum.sweep.worker import read_record
 
 TABLE = "runs.csv"
 SPEC = "sweep.json"
@@ -138,14 +139,14 @@ def table_text(sweep: Sweep, rows: list[dict[str, Any]]) -> str:
 def write_table(sweep: Sweep, rows: list[dict[str, Any]]) -> Path:
     """Replace ``CATALOGUE/runs.csv`` atomically with the rows; its path."""
     path = sweep.catalogue / TABLE
-    write_atomic(path, table_text(sweep, rows))
+    write_text_atomically(path, table_text(sweep, rows))
     return path
 
 
 def write_spec(sweep: Sweep) -> Path:
     """Replace ``CATALOGUE/sweep.json`` atomically with the sweep's description."""
     path = sweep.catalogue / SPEC
-    write_atomic(path, json.dumps(sweep.describe(), indent=1) + "\n")
+    write_text_atomically(path, json.dumps(sweep.describe(), indent=1) + "\n")
     return path
 
 

@@ -25,6 +25,7 @@ import numpy as np
 from flagellum.blas_threads import one_blas_thread
 from flagellum.stops import stop_reason
 from flagellum.store import read_run, remove_run, run_status
+from flagellum.store.atomic import write_text_atomically
 
 #: run-file statuses after which the simulator has nothing left to do
 _FINAL = ("completed", "stopped", "failed")
@@ -77,16 +78,6 @@ def read_record(catalogue: str | os.PathLike[str], key: str) -> dict | None:
         return json.loads(record_path(catalogue, key).read_text())
     except (OSError, ValueError):
         return None
-
-
-def write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and ``os.replace``."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "w", encoding="utf-8") as fh:
-        fh.write(text)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
 
 
 @contextlib.contextmanager
@@ -198,7 +189,7 @@ def perform(task: RunTask) -> dict[str, Any]:
         record["cpu_seconds"] = round(time.thread_time() - cpu, 3)
         path = record_path(task.catalogue, task.key)
         path.parent.mkdir(parents=True, exist_ok=True)
-        write_atomic(path, json.dumps(record, indent=1, allow_nan=True) + "\n")
+        write_text_atomically(path, json.dumps(record, indent=1, allow_nan=True) + "\n")
         return record
 
 
