@@ -5,7 +5,7 @@ For each case the same configuration is run at the default step
 four times smaller, and at a fixed 400 steps per beat, for ``--beats`` beat cycles saved
 at ``--per-beat`` frames per beat (10: a number of frames that divides the default 40, its
 160 and 400 steps, and a candidate 30, so that every run takes exactly its steps; the
-study of the BDF2's 60 steps used 20); the analysis (``flagellum.analysis.compute``)
+study of the BDF2's 60 steps used 20); the analysis (``flagellum.analysis.beat_report``)
 discards the first ``--skip`` cycles and the runs are compared on
 
 * the first two POD modes of the signed curvature (relative L2 distance, sign

@@ -57,7 +57,7 @@ def _api_outputs(traj: Any) -> tuple[dict, dict[str, np.ndarray]]:
                   "pod_signed_coefficients": rep.modes.pod_signed.coefficients,
                   "tau": rep.geometry.tau, "roll": rep.roll.angle}
     else:  # the code before the report had a shape (how the baseline was recorded)
-        rep = analysis.compute(traj, skip_cycles=1.0)
+        rep = analysis.beat_report(traj, skip_cycles=1.0)
         report = rep.report
         arrays = {"time": rep.time, "kappa": rep.kappa, "signed_curvature": rep.signed_curvature,
                   "angle": rep.angle, "head": rep.head,

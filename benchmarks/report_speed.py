@@ -62,7 +62,7 @@ def main() -> int:
             return analysis.beat_report(traj, skip_cycles=args.skip_cycles).to_dict()
     else:
         def work() -> dict:
-            return analysis.analyze(traj, skip_cycles=args.skip_cycles)
+            return analysis.beat_report(traj, skip_cycles=args.skip_cycles).to_dict()
     x = np.random.default_rng(0).standard_normal((traj.n_frames, 3 * traj.n_points))
     floor = _best(lambda: np.linalg.svd(x, full_matrices=False), args.repeat)
     t = _best(work, args.repeat)

@@ -12,7 +12,7 @@ this starts a rod at a parameter pair where the beat is three-dimensional and wa
 parameters step by step to (5, 5), each stage starting from the last frame of the
 previous one (``[initial] start_from``; the step history restarts, time restarts at
 t = 0), ``--beats`` beat cycles per stage at the default 60 steps per beat, and labels
-the second half of each stage with ``flagellum.analysis.analyze``. Run files go to
+the second half of each stage with ``flagellum.analysis.beat_report``. Run files go to
 ``out/continuation/``.
 
 Paths: A: (7, 18) → (7, 14) → (7, 10) → (7, 7) → (7, 5) → (6, 5) → (5, 5) (the

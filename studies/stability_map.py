@@ -15,7 +15,7 @@ rad (default 1e-4: σ3/L starts near 1e-6, well above the solver's noise floor o
 about 5e-9) and the default step, records the out-of-plane extent σ3/L of the
 centred centreline per beat (median over the beat), fits its exponential growth
 rate (per beat) while it is between 2e-8 and 1e-3, and classifies the last
-``--beats - --skip`` cycles with ``flagellum.analysis.analyze``.
+``--beats - --skip`` cycles with ``flagellum.analysis.beat_report``.
 
 Results go to ``docs/reports/thesis_labels/stability_map.json`` (merged, keyed
 ``tensors/kKπ/S/A``) and ``docs/reports/thesis_labels/stability_map.png`` (one panel per

@@ -94,14 +94,3 @@ def test_exact_argument_overrides_the_file():
 def test_bad_exact_positions_attribute_is_a_clear_error():
     with pytest.raises(TrajectoryError, match="exact_positions.*must be 1"):
         beat_report(_noisy({"exact_positions": "yes"}))
-
-
-def test_old_names_are_deprecated_aliases_of_beat_report():
-    from flagellum.analysis import analyze, compute
-
-    wave = sy.planar_wave(**SMALL)
-    with pytest.warns(DeprecationWarning, match="beat_report"):
-        old = analyze(wave, skip_cycles=1.0)
-    assert old == beat_report(wave, skip_cycles=1.0).to_dict()
-    with pytest.warns(DeprecationWarning, match="beat_report"):
-        assert isinstance(compute(wave), BeatReport)

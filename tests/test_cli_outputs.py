@@ -297,7 +297,7 @@ def test_sigterm_becomes_an_interrupt_that_removes_the_partial_file(tmp_path):
 def test_render_makes_the_filament_50_um_long_not_its_centre_span():
     """A run's 50 segment centres span 49 ΔL = 0.98 L; the filament is N ΔL = L long."""
     from flagellum.analysis.trajectory import Trajectory
-    from flagellum.cli.track import _filament_length
+    from flagellum.cli.render import _filament_length
 
     x = (np.arange(50) + 0.5) * 0.02
     pos = np.zeros((2, 50, 3))

@@ -37,9 +37,10 @@ from flagellum.solver.control import make_control
 from flagellum.solver.reference import ReferenceStepper
 from flagellum.solver.stepper import Stepper
 from flagellum.state import RodState
+from flagellum.stops import below_wall_limit
 from flagellum.store import RunFileError, read_frame
 
-__all__ = ["Body", "Problem", "StepperProtocol", "assemble", "below_wall_limit",
+__all__ = ["Body", "Problem", "StepperProtocol", "assemble",
            "build_driving", "build_forces", "build_hydrodynamics", "build_rod",
            "build_stepper", "initial_state", "start_frame"]
 
@@ -290,27 +291,6 @@ def initial_state(cfg: SimulationConfig) -> RodState:
     if cfg.filament.model == "cosserat":
         return cosserat_initial_state(cfg, first, quats)
     return RodState.at_rest(pos, quats)
-
-
-def below_wall_limit(positions: np.ndarray, radius: float) -> tuple[int, float] | None:
-    """The lowest segment and its height when it is below ``2a`` from the wall at ``z = 0``.
-
-    Parameters
-    ----------
-    positions : ndarray, shape (N, 3)
-        Segment centres (length).
-    radius : float
-        Segment radius a (length).
-
-    Returns
-    -------
-    (int, float) or None
-        ``(segment, height)`` of the lowest segment if its height is below ``2a``, the
-        limit of validity of the wall hydrodynamics; else None.
-    """
-    low = int(np.argmin(positions[:, 2]))
-    z = float(positions[low, 2])
-    return (low, z) if z < 2.0 * radius else None
 
 
 def start_frame(cfg: SimulationConfig) -> tuple[np.ndarray, np.ndarray]:

@@ -211,8 +211,8 @@ class Registry:
 
 #: ``[fluid] model``: the mobility of the segments (and of any other body)
 HYDRODYNAMICS = Registry("hydrodynamic model", "[fluid] model")
-HYDRODYNAMICS.register("rpy", "flagellum.hydro.base:rpy_from_config")
-HYDRODYNAMICS.register("rft", "flagellum.hydro.base:rft_from_config")
+HYDRODYNAMICS.register("rpy", "flagellum.hydro.models:rpy_from_config")
+HYDRODYNAMICS.register("rft", "flagellum.hydro.models:rft_from_config")
 
 #: ``[driving] law``: the active moments
 DRIVING_LAWS = Registry("driving law", "[driving] law")

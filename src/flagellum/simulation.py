@@ -35,9 +35,9 @@ from flagellum.blas_threads import one_blas_thread
 from flagellum.config import SimulationConfig
 from flagellum.cosserat.solver import CosseratState
 from flagellum.cosserat.store import frame_variables
-from flagellum.problem import assemble, below_wall_limit
+from flagellum.problem import assemble
 from flagellum.solver.stepper import StepFailure
-from flagellum.stops import SettleMonitor
+from flagellum.stops import SettleMonitor, below_wall_limit
 from flagellum.store import (
     Checkpoint,
     RunFileError,

@@ -1,7 +1,7 @@
-"""Optional stops of a run near a wall: the swimmer has settled (steady height).
-
-The 2a wall-contact stop lives in :mod:`flagellum.simulation` (``below_wall_limit``);
-this module watches the beat-averaged centroid height for ``[time] settle_beats``.
+"""The stops of a run near a wall: a segment below the limit of the wall hydrodynamics
+(:func:`below_wall_limit`, always on), and the swimmer settled at a steady height
+(:class:`SettleMonitor`, which watches the beat-averaged centroid height for ``[time]
+settle_beats``); :func:`stop_reason` reads which one ended a run from its status.
 """
 
 from __future__ import annotations
@@ -10,7 +10,28 @@ import math
 
 import numpy as np
 
-__all__ = ["SettleMonitor", "stop_reason"]
+__all__ = ["SettleMonitor", "below_wall_limit", "stop_reason"]
+
+
+def below_wall_limit(positions: np.ndarray, radius: float) -> tuple[int, float] | None:
+    """The lowest segment and its height when it is below ``2a`` from the wall at ``z = 0``.
+
+    Parameters
+    ----------
+    positions : ndarray, shape (N, 3)
+        Segment centres (length).
+    radius : float
+        Segment radius a (length).
+
+    Returns
+    -------
+    (int, float) or None
+        ``(segment, height)`` of the lowest segment if its height is below ``2a``, the
+        limit of validity of the wall hydrodynamics; else None.
+    """
+    low = int(np.argmin(positions[:, 2]))
+    z = float(positions[low, 2])
+    return (low, z) if z < 2.0 * radius else None
 
 
 class SettleMonitor:

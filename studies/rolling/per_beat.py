@@ -15,7 +15,7 @@ For every complete beat (period ``2π / drive_frequency`` of the file) of each r
 * ``roll_deg``: roll angle of the beat plane about the swimming axis at the end of the
   beat, from ``e_z`` (unwrapped; the plane followed continuously by
   :func:`flagellum.analysis.geometry.beat_plane`);
-* ``label``: the classifier's label (:func:`flagellum.analysis.analyze`) of the last four
+* ``label``: the classifier's label (:func:`flagellum.analysis.beat_report`) of the last four
   beats up to this one (from beat 4 on).
 """
 

@@ -5,12 +5,11 @@ the simulator. Entry points:
 
 * :func:`beat_report` -- the whole analysis as a :class:`BeatReport`: typed stage
   results, ``to_dict()`` (the JSON of ``flagellum analyze``) and ``to_dataset()``
-  (the per-frame fields as an :class:`xarray.Dataset`); :func:`analyze` and
-  :func:`compute` are its deprecated former names;
+  (the per-frame fields as an :class:`xarray.Dataset`);
 * :func:`read_trajectory` / :func:`from_array` -- input from any NetCDF/HDF5 file
   with ``time`` and ``position`` in its root group, or from an array;
 * the stages of :func:`beat_report`, in order: :mod:`~flagellum.analysis.window`,
-  :mod:`~flagellum.analysis.frames`, :mod:`~flagellum.analysis.modes`,
+  :mod:`~flagellum.analysis.shape`, :mod:`~flagellum.analysis.modes`,
   :mod:`~flagellum.analysis.kinematics`, :mod:`~flagellum.analysis.classify`;
 * the tools they use: :mod:`~flagellum.analysis.geometry`, :mod:`~flagellum.analysis.pod`,
   :mod:`~flagellum.analysis.spectra`, :mod:`~flagellum.analysis.swimming`;
@@ -20,7 +19,7 @@ See ``docs/analysis.md``.
 """
 
 from flagellum.analysis.classify import LABELS, Classification, Criteria, classify
-from flagellum.analysis.report import BeatReport, analyze, beat_report, compute
+from flagellum.analysis.report import BeatReport, beat_report
 from flagellum.analysis.trajectory import (
     Trajectory,
     TrajectoryError,
@@ -36,10 +35,8 @@ __all__ = [
     "Criteria",
     "Trajectory",
     "TrajectoryError",
-    "analyze",
     "beat_report",
     "classify",
-    "compute",
     "from_array",
     "read_trajectory",
     "write_trajectory",

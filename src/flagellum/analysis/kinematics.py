@@ -15,8 +15,8 @@ import numpy as np
 from flagellum.analysis import geometry as geo
 from flagellum.analysis import spectra as spec
 from flagellum.analysis import swimming as swim
-from flagellum.analysis.frames import FrameGeometry
 from flagellum.analysis.modes import Modes, Spectrum, normalised_spectrum
+from flagellum.analysis.shape import FrameGeometry
 from flagellum.analysis.trajectory import Trajectory
 from flagellum.analysis.window import Window
 from flagellum.rotations import quaternion_to_matrix

@@ -14,8 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from flagellum.analysis import spectra as spec
-from flagellum.analysis.frames import FrameGeometry, SignedCurvature
 from flagellum.analysis.pod import POD, pod, reconstruct
+from flagellum.analysis.shape import FrameGeometry, SignedCurvature
 from flagellum.analysis.window import Window
 
 __all__ = [

@@ -4,9 +4,9 @@ The analysis runs in stages, each a function returning a typed, frozen result:
 
 1. windowing (:mod:`~flagellum.analysis.window`): status, driving frequency, even
    time grid, transient, analysed frames;
-2. geometry (:func:`~flagellum.analysis.frames.frame_geometry`): centrelines, Frenet
+2. geometry (:func:`~flagellum.analysis.shape.frame_geometry`): centrelines, Frenet
    curvature and torsion, beat plane;
-3. signed curvature (:func:`~flagellum.analysis.frames.signed_curvature`);
+3. signed curvature (:func:`~flagellum.analysis.shape.signed_curvature`);
 4. POD and spectra (:mod:`~flagellum.analysis.modes`), and the beat's recurrence;
 5. kinematics (:mod:`~flagellum.analysis.kinematics`): swimming, roll, wall, 2D view;
 6. classification (:func:`classify_beat`, :func:`~flagellum.analysis.classify.classify`).
@@ -20,7 +20,6 @@ from __future__ import annotations
 
 import math
 import os
-import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,14 +27,6 @@ import numpy as np
 
 from flagellum import SIMULATION_TITLE
 from flagellum.analysis.classify import Classification, Criteria, classify
-from flagellum.analysis.frames import (
-    FrameGeometry,
-    ShapeStatistics,
-    SignedCurvature,
-    frame_geometry,
-    shape_statistics,
-    signed_curvature,
-)
 from flagellum.analysis.kinematics import (
     ProjectionView,
     Roll,
@@ -56,6 +47,14 @@ from flagellum.analysis.modes import (
     recurrence,
 )
 from flagellum.analysis.pod import pod
+from flagellum.analysis.shape import (
+    FrameGeometry,
+    ShapeStatistics,
+    SignedCurvature,
+    frame_geometry,
+    shape_statistics,
+    signed_curvature,
+)
 from flagellum.analysis.trajectory import (
     Trajectory,
     TrajectoryError,
@@ -74,10 +73,8 @@ from flagellum.analysis.window import (
 __all__ = [
     "MIN_FRAMES",
     "BeatReport",
-    "analyze",
     "beat_report",
     "classify_beat",
-    "compute",
     "load",
 ]
 
@@ -582,21 +579,3 @@ def beat_report(
     notes += _transient_note(record, skip_cycles, modes.cycles)
     return BeatReport(record, window, geometry, curvature, modes, rec, swim, rolled, wall,
                       view, shape, result, float(skip_cycles or 0.0), tuple(notes))
-
-
-def analyze(source: Any, skip_cycles: float = 0.0, drive_frequency: float | None = None,
-            frame_rate: float | None = None, **kwargs: Any) -> dict:
-    """Deprecated: use ``beat_report(...).to_dict()``."""
-    warnings.warn("flagellum.analysis.analyze is deprecated: use "
-                  "beat_report(...).to_dict()", DeprecationWarning, stacklevel=2)
-    return beat_report(source, skip_cycles=skip_cycles, drive_frequency=drive_frequency,
-                       frame_rate=frame_rate, **kwargs).to_dict()
-
-
-def compute(source: Any, skip_cycles: float = 0.0, drive_frequency: float | None = None,
-            frame_rate: float | None = None, **kwargs: Any) -> BeatReport:
-    """Deprecated: use :func:`beat_report`."""
-    warnings.warn("flagellum.analysis.compute is deprecated: use beat_report(...)",
-                  DeprecationWarning, stacklevel=2)
-    return beat_report(source, skip_cycles=skip_cycles, drive_frequency=drive_frequency,
-                       frame_rate=frame_rate, **kwargs)

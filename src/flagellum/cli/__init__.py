@@ -5,6 +5,7 @@ from __future__ import annotations
 # Each command module registers its commands on ``app`` when imported.
 from flagellum.cli import analyze as _analyze  # noqa: F401
 from flagellum.cli import phasemap as _phasemap  # noqa: F401
+from flagellum.cli import render as _render  # noqa: F401
 from flagellum.cli import simulate as _simulate  # noqa: F401
 from flagellum.cli import stability as _stability  # noqa: F401
 from flagellum.cli import sweep as _sweep  # noqa: F401

@@ -42,7 +42,7 @@ from flagellum.rod.cosserat import (
 from flagellum.rod.kirchhoff import RodParameters, segment_forces
 from flagellum.rotations import dexp_inv, exp_map_many, quat_mul_many, rotation_matrix
 from flagellum.solver.broyden import bad_broyden
-from flagellum.solver.jacobian import InverseJacobian
+from flagellum.solver.jacobian import InverseJacobian, finite_difference_jacobian
 from flagellum.solver.residual import StepCoefficients
 from flagellum.solver.stepper import HalvingSteps, StepReport
 
@@ -353,15 +353,7 @@ class CosseratResidual:
         except ValueError as exc:  # the guess is outside the mobility's domain (e.g. a
             # sphere below the wall): no Jacobian there; the step is retried shorter
             raise np.linalg.LinAlgError(f"no Jacobian at the step's guess: {exc}") from exc
-        jac = np.empty((x.size, x.size))
-        buf = np.empty(x.size)
-        for i in range(x.size):
-            h = 1e-7 * max(1.0, abs(x[i]))
-            xi = x[i]
-            x[i] = xi + h
-            self(x, out=buf)
-            jac[:, i] = (buf - f0) / h
-            x[i] = xi
+        jac = finite_difference_jacobian(self, x, f0)
         self.frozen_mobility = None
         return jac
 

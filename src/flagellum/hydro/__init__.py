@@ -14,7 +14,8 @@ All matrices are (6N, 6N) and particle-major: rows ``(v_x, v_y, v_z, ω_x, ω_y,
 segment 1, then segment 2, ...; columns the forces and torques in the same order.
 """
 
-from flagellum.hydro.base import RFT, RPY, Hydrodynamics, make_hydrodynamics
+from flagellum.hydro.base import Hydrodynamics
+from flagellum.hydro.models import RFT, RPY, make_hydrodynamics
 from flagellum.hydro.rft import rft_coefficients, rft_mobility_matrix
 from flagellum.hydro.rpy import mobility_matrix
 

@@ -1,12 +1,13 @@
-"""The hydrodynamics interface used by the time stepper, its two models and a factory.
+"""The hydrodynamics interface used by the time stepper (the built-in models, RPY and RFT,
+are in :mod:`flagellum.hydro.models`).
 
 The solver needs the velocities ``M (F, T)`` every Broyden iteration and the matrix ``M``
 itself only for its approximate Jacobian. As numpy's functions do, ``mobility`` returns a
 new (6N, 6N) array, or fills the caller's own ``out`` (in place, no allocation) and returns
 it. A model may also provide ``apply(positions, tangents, force_torque, out)``, the
 velocities without forming the matrix; the step residual uses it where it exists
-(:class:`RPY` does: :func:`flagellum.hydro.rpy_apply.apply_free_space` in free space), else
-the matrix and one product.
+(:class:`~flagellum.hydro.models.RPY` does: :func:`flagellum.hydro.rpy_apply.apply_free_space`
+in free space), else the matrix and one product.
 """
 
 from __future__ import annotations
@@ -16,12 +17,7 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
-from flagellum.hydro import _validation as _v
-from flagellum.hydro.rft import check_rft_status, fill_rft
-from flagellum.hydro.rpy import check_singular, fill_mobility
-from flagellum.hydro.rpy_apply import apply_free_space
-
-__all__ = ["RFT", "RPY", "Hydrodynamics", "make_hydrodynamics", "mobility_is_symmetric"]
+__all__ = ["Hydrodynamics", "MobilityModel", "mobility_is_symmetric", "mobility_takes_out"]
 
 
 @runtime_checkable
@@ -65,7 +61,7 @@ def mobility_takes_out(model) -> bool:
         return False
 
 
-def _output(out: np.ndarray | None, n: int) -> np.ndarray:
+def mobility_buffer(out: np.ndarray | None, n: int) -> np.ndarray:
     """``out`` checked to be a (6N, 6N) C-contiguous float64 array, or a new one."""
     if out is None:
         return np.empty((6 * n, 6 * n))
@@ -79,7 +75,7 @@ def _output(out: np.ndarray | None, n: int) -> np.ndarray:
     return out
 
 
-class _MobilityModel:
+class MobilityModel:
     """The ``velocities`` convenience method shared by the models."""
 
     #: the mobility matrix is symmetric bit for bit (:func:`mobility_is_symmetric`)
@@ -118,265 +114,3 @@ class _MobilityModel:
         if not np.isfinite(ft).all():
             raise ValueError("force_torque must be finite")
         return m @ ft
-
-
-class RPY(_MobilityModel):
-    """Rotne-Prager-Yamakawa spheres, optionally above a no-slip wall at ``z = 0``.
-
-    Parameters
-    ----------
-    radius : float
-        Sphere radius a (length), > 0.
-    viscosity : float
-        Dynamic viscosity μ (force · time / length²), > 0.
-    wall : bool, default False
-        Swan & Brady (2007) image terms of a wall at ``z = 0``.
-    tensors : {"swan-brady", "authors"}, default "swan-brady"
-        Correct tensors, or the published (authors') computation; see
-        :func:`flagellum.hydro.mobility_matrix`.
-    """
-
-    def __init__(
-        self, radius: float, viscosity: float, wall: bool = False, tensors: str = "swan-brady"
-    ) -> None:
-        self.radius = _v.positive_scalar(radius, "radius", "length")
-        self.viscosity = _v.positive_scalar(viscosity, "viscosity", "force·time/length²")
-        self.wall = _v.wall_flag(wall)
-        self._authors = _v.tensors_choice(tensors)
-        self.tensors = tensors
-        self._buffer: np.ndarray | None = None  # the matrix of apply() above a wall
-
-    @property
-    def symmetric(self) -> bool:
-        """True with the correct tensors: both blocks of a pair come from the same
-        coefficients, so ``M = Mᵀ`` bit for bit (``test_hydro``); the authors' couplings
-        are not symmetric."""
-        return not self._authors
-
-    def mobility(self, positions: np.ndarray, tangents: np.ndarray | None = None,
-                 out: np.ndarray | None = None) -> np.ndarray:
-        """RPY mobility of spheres at ``positions``; ``tangents`` is ignored.
-
-        Parameters
-        ----------
-        positions : array_like, shape (N, 3)
-            Sphere centres (length); ``z >= radius`` with a wall.
-        tangents : array_like, shape (N, 3), optional
-            Unused (the spheres are isotropic); accepted for the common interface.
-        out : numpy.ndarray, shape (6N, 6N), optional
-            Where to write the result (float64, C-contiguous); a new array when omitted.
-
-        Returns
-        -------
-        numpy.ndarray, shape (6N, 6N)
-            The mobility: ``out`` when given, else a new array.
-        """
-        pos, lowest = _v.point_array(positions, "positions")
-        if self.wall:
-            _v.check_above_wall(pos, lowest, self.radius)
-        out = _output(out, pos.shape[0])
-        fill_mobility(pos, self.radius, self.viscosity, self.wall, self._authors, out)
-        return out
-
-    def apply(self, positions: np.ndarray, tangents: np.ndarray | None,
-              force_torque: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """Velocities ``M (F, T)`` written into ``out``, in free space without the matrix.
-
-        Equal to ``mobility(positions) @ force_torque`` to rounding. In free space the
-        matrix is never formed (:func:`flagellum.hydro.rpy_apply.apply_free_space`); above
-        a wall it is filled into a buffer this object keeps, then multiplied (faster there).
-
-        Parameters
-        ----------
-        positions : array_like, shape (N, 3)
-            Sphere centres (length); ``z >= radius`` with a wall.
-        tangents : array_like, shape (N, 3), optional
-            Unused (as in :meth:`mobility`).
-        force_torque : numpy.ndarray, shape (6N,), float64
-            Particle-major ``(F_1, T_1, ...)`` (force, force · length).
-        out : numpy.ndarray, shape (6N,), float64, C-contiguous
-            Overwritten with ``(v_1, ω_1, ...)`` (length/time, 1/time).
-
-        Returns
-        -------
-        numpy.ndarray, shape (6N,)
-            ``out``.
-
-        Raises
-        ------
-        ValueError
-            For positions :meth:`mobility` refuses, or arrays of the wrong shape or type.
-        """
-        pos, lowest = _v.point_array(positions, "positions")
-        if self.wall:
-            _v.check_above_wall(pos, lowest, self.radius)
-        size = 6 * pos.shape[0]
-        for name, arr in (("force_torque", force_torque), ("out", out)):
-            if not (isinstance(arr, np.ndarray) and arr.shape == (size,)
-                    and arr.dtype == np.float64 and arr.flags.c_contiguous):
-                raise ValueError(
-                    f"{name} must be a C-contiguous float64 array of shape ({size},) (6 per "
-                    f"segment); got {getattr(arr, 'dtype', type(arr).__name__)} of shape "
-                    f"{getattr(arr, 'shape', None)}"
-                )
-        if not self.wall:
-            check_singular(apply_free_space(pos, self.radius, self.viscosity, self._authors,
-                                            force_torque, out), pos.shape[0])
-            return out
-        buffer = self._buffer
-        if buffer is None or buffer.shape != (size, size):
-            buffer = self._buffer = np.empty((size, size))
-        fill_mobility(pos, self.radius, self.viscosity, True, self._authors, buffer)
-        return np.dot(buffer, force_torque, out=out)
-
-    def velocities(
-        self, positions: np.ndarray, tangents: np.ndarray, force_torque: np.ndarray
-    ) -> np.ndarray:
-        """Segment velocities for given forces and torques, without forming the matrix.
-
-        As :meth:`_MobilityModel.velocities` (same arguments, a new array), by :meth:`apply`.
-        """
-        pos, _ = _v.point_array(positions, "positions")
-        ft = np.asarray(force_torque, dtype=np.float64)
-        if ft.shape != (6 * pos.shape[0],):
-            raise ValueError(
-                f"force_torque must have shape ({6 * pos.shape[0]},) (6 per segment, "
-                f"particle-major); got {ft.shape}"
-            )
-        if not np.isfinite(ft).all():
-            raise ValueError("force_torque must be finite")
-        return self.apply(pos, tangents, np.ascontiguousarray(ft), np.empty(ft.shape))
-
-    def __repr__(self) -> str:
-        return (
-            f"RPY(radius={self.radius!r}, viscosity={self.viscosity!r}, wall={self.wall!r}, "
-            f"tensors={self.tensors!r})"
-        )
-
-
-class RFT(_MobilityModel):
-    """Resistive force theory (block-diagonal, local drag), optionally near a wall.
-
-    Parameters
-    ----------
-    radius, viscosity, spacing, length : float
-        Segment radius a, viscosity μ, segment length ΔL and filament length L = N ΔL, all
-        > 0 (as :func:`flagellum.hydro.rft.rft_coefficients`).
-    wall : bool, default False
-        Katz et al. (1975) coefficients for a wall at ``z = 0``.
-    """
-
-    def __init__(
-        self, radius: float, viscosity: float, spacing: float, length: float, wall: bool = False
-    ) -> None:
-        self.radius = _v.positive_scalar(radius, "radius", "length")
-        self.viscosity = _v.positive_scalar(viscosity, "viscosity", "force·time/length²")
-        self.spacing = _v.positive_scalar(spacing, "spacing", "length")
-        self.length = _v.positive_scalar(length, "length", "length")
-        self.wall = _v.wall_flag(wall)
-
-    #: block diagonal, each block ``(1/C_t − 1/C_n) t tᵀ + I/C_n`` and ``I/(8πμa³)``: the
-    #: products ``t_p t_q`` commute, so ``M = Mᵀ`` bit for bit
-    symmetric = True
-    #: one 6 × 6 block per segment, no interaction: the solver uses the local Jacobian
-    local = True
-
-    def mobility(self, positions: np.ndarray, tangents: np.ndarray,
-                 out: np.ndarray | None = None) -> np.ndarray:
-        """RFT mobility of segments at ``positions`` with tangents ``tangents``.
-
-        Parameters
-        ----------
-        positions : array_like, shape (N, 3)
-            Segment centres (length); ``z >= radius`` with a wall.
-        tangents : array_like, shape (N, 3)
-            Segment tangents d1 (nonzero; normalised internally).
-        out : numpy.ndarray, shape (6N, 6N), optional
-            Where to write the result (float64, C-contiguous); a new array when omitted.
-
-        Returns
-        -------
-        numpy.ndarray, shape (6N, 6N)
-            The mobility: ``out`` when given, else a new array.
-        """
-        pos, lowest = _v.point_array(positions, "positions")
-        tan, _ = _v.point_array(tangents, "tangents")
-        if tan.shape != pos.shape:
-            raise ValueError(
-                f"tangents must have the shape of positions {pos.shape}; got {tan.shape}"
-            )
-        if self.wall:
-            _v.check_above_wall(pos, lowest, self.radius)
-        out = _output(out, pos.shape[0])
-        status = fill_rft(
-            pos, tan, self.radius, self.viscosity, self.spacing, self.length, self.wall, out
-        )
-        check_rft_status(*status, pos)
-        return out
-
-    def __repr__(self) -> str:
-        return (
-            f"RFT(radius={self.radius!r}, viscosity={self.viscosity!r}, "
-            f"spacing={self.spacing!r}, length={self.length!r}, wall={self.wall!r})"
-        )
-
-
-def rpy_from_config(cfg) -> RPY:
-    """``[fluid] model = "rpy"`` (:data:`flagellum.registry.HYDRODYNAMICS`): RPY spheres of
-    the filament's radius, with the wall and the tensors of ``[fluid]``."""
-    return make_hydrodynamics("rpy", **_fluid_settings(cfg))
-
-
-def rft_from_config(cfg) -> RFT:
-    """``[fluid] model = "rft"`` (:data:`flagellum.registry.HYDRODYNAMICS`): resistive force
-    theory with the filament's radius, spacing and length, and the wall of ``[fluid]``."""
-    return make_hydrodynamics("rft", **_fluid_settings(cfg))
-
-
-def _fluid_settings(cfg) -> dict:
-    f = cfg.filament
-    return {"radius": f.radius, "viscosity": cfg.fluid.viscosity, "spacing": f.spacing,
-            "length": cfg.length, "wall": cfg.wall, "tensors": cfg.fluid.tensors}
-
-
-def make_hydrodynamics(
-    model: str,
-    *,
-    radius: float,
-    viscosity: float,
-    spacing: float,
-    length: float,
-    wall: bool,
-    tensors: str = "swan-brady",
-) -> Hydrodynamics:
-    """Build the hydrodynamics model named by a configuration.
-
-    Parameters
-    ----------
-    model : {"rpy", "rft"}
-        Rotne-Prager-Yamakawa spheres or resistive force theory.
-    radius : float
-        Segment radius a (length), > 0.
-    viscosity : float
-        Dynamic viscosity μ (force · time / length²), > 0.
-    spacing : float
-        Segment length ΔL (length), > 0 (used by RFT; checked for both).
-    length : float
-        Filament length L = N ΔL (length), > 0 (used by RFT; checked for both).
-    wall : bool
-        Whether a no-slip wall lies at ``z = 0``.
-    tensors : {"swan-brady", "authors"}, default "swan-brady"
-        Accepted (and checked) for every model; only changes RPY.
-
-    Returns
-    -------
-    Hydrodynamics
-        An :class:`RPY` or :class:`RFT` instance.
-    """
-    model = _v.model_choice(model)
-    _v.tensors_choice(tensors)
-    dl = _v.positive_scalar(spacing, "spacing", "length")
-    L = _v.positive_scalar(length, "length", "length")
-    if model == "rpy":
-        return RPY(radius, viscosity, wall=wall, tensors=tensors)
-    return RFT(radius, viscosity, dl, L, wall=wall)

@@ -14,9 +14,9 @@ from flagellum.imaging.render import (
     RenderedVideo,
     illumination,
     render_video,
-    synthetic_video,
 )
 from flagellum.imaging.settings import TrackSettings, load_settings
+from flagellum.imaging.synthetic import synthetic_video
 from flagellum.imaging.track import (
     FLAGS,
     TrackResult,

@@ -29,7 +29,7 @@ import numba
 import numpy as np
 
 from flagellum.forces import StericRepulsion
-from flagellum.hydro.base import RFT, RPY
+from flagellum.hydro.models import RFT, RPY
 from flagellum.hydro.rft import _inverse_drag
 from flagellum.hydro.rpy import fill_wall_space
 from flagellum.hydro.rpy_apply import apply_free_space

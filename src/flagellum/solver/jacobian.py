@@ -445,13 +445,29 @@ def _steric_law(residual: StepResidual) -> tuple[float, float]:
     return radius, strength
 
 
-def finite_difference_jacobian(residual: StepResidual, unknowns: np.ndarray) -> np.ndarray:
-    """Forward-difference Jacobian ``∂f/∂X`` (6N, 6N) of the full residual (for tests).
+def finite_difference_jacobian(residual, unknowns: np.ndarray,
+                               value: np.ndarray | None = None) -> np.ndarray:
+    """Forward-difference Jacobian ``∂f/∂X`` (n, n) of a residual.
 
+    The Kirchhoff rod's tests check its analytic Jacobian against it; the Cosserat rod
+    starts Broyden from it (:meth:`flagellum.cosserat.solver.CosseratResidual.jacobian`).
+
+    Parameters
+    ----------
+    residual : callable
+        ``residual(x, out=None) -> f`` (n,), writing into ``out`` when given (a
+        :class:`~flagellum.solver.residual.StepResidual`, the Cosserat residual).
+    unknowns : ndarray, shape (n,)
+        Where to differentiate.
+    value : ndarray, shape (n,), optional
+        ``residual(unknowns)``, where the caller has it.
+
+    Notes
+    -----
     Steps are ``1e-7 max(1, |X_i|)``.
     """
     x = np.array(unknowns, dtype=float)
-    f0 = residual(x).copy()
+    f0 = residual(x).copy() if value is None else value
     n = x.size
     jac = np.empty((n, n))
     buf = np.empty(n)

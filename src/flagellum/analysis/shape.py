@@ -1,4 +1,5 @@
-"""Per-frame geometry and signed curvature: the second and third stages of the analysis.
+"""The shape of the flagellum in every frame (its geometry and signed curvature): the second
+and third stages of the analysis.
 
 :func:`frame_geometry` fits the centrelines and computes their Frenet curvature and
 torsion and (3D) beat plane; :func:`signed_curvature` chooses the signed curvature
