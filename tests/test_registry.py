@@ -111,3 +111,18 @@ def test_a_failing_measure_is_named():
         for name in ("test_tip_x", "test_broken", "test_text"):
             if name in MEASURES:
                 MEASURES.unregister(name)
+
+
+def test_a_run_of_built_in_parts_never_scans_for_plugins():
+    """The scan of the installed distributions (about 70 ms) happens only when a name is
+    missing or the list is asked for, so a run's start-up does not pay it."""
+    code = ("import flagellum.registry as r\n"
+            "from flagellum import SimulationConfig\n"
+            "from flagellum.problem import assemble\n"
+            "assemble(SimulationConfig(filament={'segments': 10}, fluid={'model': 'rft'}))\n"
+            "print(r._plugins_loaded)\n"
+            "r.HYDRODYNAMICS.names()\n"
+            "print(r._plugins_loaded)\n")
+    done = _python(code, "")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["False", "True"]

@@ -35,7 +35,9 @@ as plug-ins: modules that register their parts when imported, named by the entry
 group ``flagellum.plugins`` of an installed distribution (``[project.entry-points.
 "flagellum.plugins"] my_parts = "my_package.parts"`` in its ``pyproject.toml``) or by the
 environment variable ``FLAGELLUM_PLUGINS`` (module names separated by commas). They are
-imported once, the first time any registry is asked for a name.
+imported once, the first time a registry is asked for a name it does not hold or for
+the list of its names (so that a run of built-in parts never scans the installed
+distributions, which costs about 70 ms).
 """
 
 from __future__ import annotations
@@ -169,6 +171,8 @@ class Registry:
         return tuple(self._entries)
 
     def __contains__(self, name: object) -> bool:
+        if name in self._entries:  # a registered name needs no scan for plug-ins
+            return True
         load_plugins()
         return name in self._entries
 
@@ -199,8 +203,7 @@ class Registry:
         return self.factory(name)(*args, **kwargs)
 
     def _check(self, name: str) -> None:
-        load_plugins()
-        if name not in self._entries:
+        if name not in self:
             allowed = ", ".join(f'"{n}"' for n in self._entries)
             raise RegistryError(f"{self.key} = {name!r}: no {self.what} of that name; "
                                 f"registered: {allowed}")

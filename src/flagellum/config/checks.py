@@ -130,6 +130,8 @@ class Registered(Check):
     registry: Any
 
     def __call__(self, key: str, value: Any, annotation: Any) -> str:
+        if isinstance(value, str) and value in self.registry:
+            return value
         options = list(self.registry.names())
         allowed = ", ".join(f'"{o}"' for o in options)
         if not isinstance(value, str):
