@@ -13,9 +13,9 @@
 in the same order, strings and None equal, numbers to ``--rtol`` relative, 1e-12 by
 default); it prints one line per difference and exits 1 when there is any.
 
-Run as ``python benchmarks/report_regression.py record /work/runs/16c/baseline --runs
-/work/runs/16/thesis_runs --runs /work/runs/16c/tracks`` (then ``compare`` with the
-same arguments).
+Run as ``python benchmarks/report_regression.py record BASELINE_DIR --runs RUNS_DIR
+--runs TRACKS_DIR`` (then ``compare`` with the same arguments), with folders of run files
+and of tracks of your own.
 """
 
 from __future__ import annotations
