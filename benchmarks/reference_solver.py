@@ -45,7 +45,7 @@ def per_step(cfg, warm: int, steps: int) -> tuple[float, float]:
     """(seconds per step, iterations per step) over ``steps`` steps after ``warm``."""
     stepper = build_stepper(cfg)
     state = initial_state(cfg)
-    dt = cfg.time_step
+    dt = cfg.dt
     for k in range(warm):
         state, _ = stepper.advance(state, (k + 1) * dt)
     its = 0
@@ -67,10 +67,10 @@ def main() -> None:
         ref = config_from_dict(base)
         stepper = build_stepper(ref)
         state = initial_state(ref)
-        state, _ = stepper.advance(state, ref.time_step)
-        x = stepper.prepare(state, ref.time_step)
+        state, _ = stepper.advance(state, ref.dt)
+        x = stepper.prepare(state, ref.dt)
         residual_s = _best(lambda: stepper.residual(x))
-        jac = stepper.jacobian_at(x, ref.time_step)
+        jac = stepper.jacobian_at(x, ref.dt)
         lu_s = _best(lambda: lapack.dgetrf(np.asfortranarray(jac)), number=20)
         ref_s, ref_its = per_step(ref, 200, args.steps)
         ours_cfg = dict(base)
@@ -90,7 +90,7 @@ def main() -> None:
         "ours_ms_per_step": 1e3 * ours_s,
         "ours_iterations_per_step": ours_its,
         "ours_per_step_in_residuals": ours_s / residual_s,
-        "steps_per_beat": 2 * np.pi / ref.drive_frequency / ref.time_step,
+        "steps_per_beat": 2 * np.pi / ref.drive_frequency / ref.dt,
     }
     out["reference_minutes_per_beat"] = out["reference_ms_per_step"] * out["steps_per_beat"] / 6e4
     for k, v in out.items():

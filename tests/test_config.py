@@ -45,12 +45,12 @@ def test_defaults() -> None:
     assert c.driving.A == (0.0, 0.0, 15.0)
     assert c.driving.k == (0.0, 0.0, 12.566370614359172)
     assert c.time.dt is None and c.time.steps_per_beat == DEFAULT_STEPS_PER_BEAT == 40
-    assert c.time_step == c.beat_period / 40
+    assert c.dt == c.beat_period / 40
     assert c.time.steps is None and c.time.beat_cycles == 1.0
     assert not c.time.adaptive and c.time.driving_time == "end" and c.time.order == 3
     undriven = SimulationConfig(driving={"S": [0, 0, 0]}, time={"steps": 3})
     assert undriven.time.dt == DEFAULT_DT == "reference"
-    assert undriven.time_step == undriven.reference_dt
+    assert undriven.dt == undriven.reference_dt
     assert c.initial == InitialConfig(perturbation=1e-6, seed=0)
     assert c.solver.tolerance == 1e-6
     assert c.solver.max_iterations == 250
@@ -314,7 +314,7 @@ def test_load_config(tmp_path) -> None:
     p = tmp_path / "run.toml"
     p.write_text("[filament]\nsegments = 20\n[time]\nsteps = 30\ndt = 1.6e-7\n")
     c = load_config(p)
-    assert c.filament.segments == 20 and c.total_steps == 30 and c.time_step == 1.6e-7
+    assert c.filament.segments == 20 and c.total_steps == 30 and c.dt == 1.6e-7
     assert load_config(str(p)) == c
     missing = tmp_path / "nope.toml"
     with pytest.raises(ConfigError, match="does not exist") as info:
@@ -413,7 +413,7 @@ def test_round_trip_hypothesis(d: dict) -> None:
     assert config_from_toml(c.to_toml()) == c
     assert config_from_dict(c.to_dict()) == c
     assert SimulationConfig(**c.to_dict()) == c
-    assert c.total_steps >= 1 and c.time_step > 0
+    assert c.total_steps >= 1 and c.dt > 0
 
 
 # ---------------------------------------------------------------------------
@@ -425,7 +425,7 @@ def test_derived_defaults() -> None:
     c = SimulationConfig(time={"dt": "reference"})
     assert c.length == pytest.approx(1.0)
     assert c.reference_dt == pytest.approx(1.6e-7, rel=1e-12)
-    assert c.time_step == c.reference_dt
+    assert c.dt == c.reference_dt
     omega = c.angular_frequencies
     assert isinstance(omega, np.ndarray) and omega.shape == (3,)
     np.testing.assert_allclose(omega, [0.0, 0.0, 6561.0], rtol=1e-12)
@@ -451,7 +451,7 @@ def test_frequency_scaling() -> None:
 def test_steps_per_beat_and_rounding() -> None:
     c = SimulationConfig(time={"steps_per_beat": 300, "beat_cycles": 7})
     assert c.time.dt is None
-    assert c.time_step == pytest.approx(c.beat_period / 300)
+    assert c.dt == pytest.approx(c.beat_period / 300)
     assert c.total_steps == 2100  # exact despite floating point
     assert c.end_time == pytest.approx(7 * c.beat_period)
     # non-integer ratio: ceil
@@ -468,7 +468,7 @@ def test_steps_per_beat_and_rounding() -> None:
 
 def test_step_count_run() -> None:
     c = SimulationConfig(time={"dt": 2e-7, "steps": 30})
-    assert c.time_step == 2e-7 and c.total_steps == 30
+    assert c.dt == 2e-7 and c.total_steps == 30
     assert c.end_time == pytest.approx(6e-6)
     c = SimulationConfig(time={"steps": 30})
     assert c.end_time == pytest.approx(30 * c.beat_period / DEFAULT_STEPS_PER_BEAT)

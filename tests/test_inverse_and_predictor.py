@@ -141,7 +141,7 @@ def test_the_checkpoint_keeps_the_predictors_third_point(tmp_path):
     stepper, cfg = _stepper(8)
     state = initial_state(cfg)
     for _ in range(4):
-        state, _ = stepper.advance(state, state.time + cfg.time_step)
+        state, _ = stepper.advance(state, state.time + cfg.dt)
     assert state.earlier_increments is not None and state.earlier_step > 0.0
     cp = Checkpoint(state=state, inverse=None, inverse_step=0.0, stale=True, frames=1,
                     control={})
@@ -173,9 +173,9 @@ def test_a_configured_residual_gives_the_same_jacobian_without_configuring_again
     stepper, cfg = _stepper(8)
     state = initial_state(cfg)
     for _ in range(3):
-        state, _ = stepper.advance(state, state.time + cfg.time_step)
+        state, _ = stepper.advance(state, state.time + cfg.dt)
     r = stepper.residual
-    r.prepare_step(state, cfg.time_step, stepper.driving.moments(state.time), stepper.order)
+    r.prepare_step(state, cfg.dt, stepper.driving.moments(state.time), stepper.order)
     x = stepper._guess(state, r.coefficients)
     mobility = stepper.hydrodynamics.mobility(state.positions, state.quaternions[:, :3])
     r.configure(x)

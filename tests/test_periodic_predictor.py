@@ -237,11 +237,11 @@ def test_no_history_is_kept_where_the_step_is_not_a_whole_fraction_of_the_period
     cfg = _planar(1).to_dict()
     cfg["time"] = {"dt": 1.0 / (40.5 * 9.0**4), "steps": 60}
     cfg = config_from_dict(cfg)
-    assert not build_stepper(cfg).predictor.applies(cfg.time_step)
+    assert not build_stepper(cfg).predictor.applies(cfg.dt)
     grid = FixedSteps.from_config(cfg)
     stepper = build_stepper(cfg)
     state = initial_state(cfg)
     for k in range(1, 61):
         state, _ = stepper.advance(state, grid.time(k))
     assert stepper.predictor_state() is None
-    assert build_stepper(_planar(1)).predictor.applies(_planar(1).time_step)
+    assert build_stepper(_planar(1)).predictor.applies(_planar(1).dt)

@@ -54,7 +54,7 @@ def test_file_contents(tmp_path):
     assert ds.position.dims == ("time", "segment", "xyz")
     assert ds.quaternion.dims == ("time", "segment", "wxyz")
     assert ds.time.size == 6
-    np.testing.assert_allclose(ds.time.values, np.arange(0, 11, 2) * cfg.time_step, rtol=1e-14)
+    np.testing.assert_allclose(ds.time.values, np.arange(0, 11, 2) * cfg.dt, rtol=1e-14)
     assert (ds.iterations.values[1:] > 0).all()
     np.testing.assert_allclose(np.linalg.norm(ds.quaternion.values, axis=-1), 1.0, atol=1e-12)
     assert ds.attrs["status"] == "completed"

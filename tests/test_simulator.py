@@ -141,7 +141,7 @@ def test_schedule_fixed_steps_and_per_beat():
     cfg = small(time={"dt": 1e-4, "beat_cycles": 2}, output={"per_beat": 4})
     s = FixedSteps.from_config(cfg)
     period = cfg.beat_period
-    assert s.step <= 1e-4
+    assert s.dt <= 1e-4
     frames = [s.time(k) for k in range(0, s.total_steps + 1, s.steps_per_frame)]
     np.testing.assert_allclose(frames, np.arange(9) * period / 4, rtol=1e-15, atol=0)
     assert s.time(s.total_steps) == pytest.approx(2 * period, rel=1e-15)

@@ -74,7 +74,7 @@ def test_error_estimate_is_the_true_local_error(ratio, previous_ratio):
                       previous_increments=zeros, constraint_forces=zeros[:3],
                       previous_constraint_forces=zeros[:3], last_step=h1, previous_step=h2)
     after = RodState(**{**before.__dict__, "time": t + h, "positions": corrector})
-    control = AdaptiveSteps(first_step=h, frame_interval=1.0, end_time=1.0, tolerance=1.0)
+    control = AdaptiveSteps(first_dt=h, frame_interval=1.0, end_time=1.0, tolerance=1.0)
     assert control.error(before, after) / true_error == pytest.approx(1.0, abs=0.1)
 
 

@@ -192,7 +192,7 @@ def measure(cfg: SimulationConfig, warmup_steps: int, window_steps: int,
         jacobians += report.jacobians
     seconds = time.perf_counter() - t0
     per_step = seconds / window_steps
-    spb = cfg.beat_period / grid.step
+    spb = cfg.beat_period / grid.dt
     n = cfg.filament.segments
     floor = floor_kernel(n) if floor_us is None else floor_us
     us_iteration = _iteration_cost(stepper, state, 300 if n <= 100 else 50)
@@ -202,7 +202,7 @@ def measure(cfg: SimulationConfig, warmup_steps: int, window_steps: int,
         wall=cfg.wall,
         tensors=cfg.fluid.tensors,
         step_kind="reference" if cfg.time.dt == "reference" else "default",
-        step=grid.step,
+        step=grid.dt,
         steps_per_beat=spb,
         us_per_iteration=us_iteration,
         us_mobility_product_floor=_product_floor(n),
@@ -266,7 +266,7 @@ def main(argv: list[str] | None = None) -> int:
                         cfg = bench_config(n, model, domain == "wall", tensors, kind)
                         grid = FixedSteps.from_config(cfg)
                         if kind == "default":
-                            per_beat = round(cfg.beat_period / grid.step)
+                            per_beat = round(cfg.beat_period / grid.dt)
                             warm, window = per_beat, max(1, round(args.beats * per_beat))
                         else:
                             warm, window = 20, args.reference_steps

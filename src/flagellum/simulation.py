@@ -10,12 +10,12 @@ The problem a run solves (stepper, starting state, time grid) is assembled by
 (6, 20, 3)
 
 Time grid (:mod:`flagellum.solver.control`). Without ``[output] per_beat`` the
-run takes fixed steps of ``time_step`` (an explicit ``dt``, the reference
+run takes fixed steps of ``dt`` (an explicit ``dt``, the reference
 ``μΔL⁴/K_B``, or one period over ``steps_per_beat``); step ``k`` ends at exactly
-``k · time_step`` and every ``every``-th state is saved. With ``per_beat = P``
+``k · dt`` and every ``every``-th state is saved. With ``per_beat = P``
 the frames are at exactly ``j T / P`` (``T`` the period of the fastest driving
 component) and each frame interval is split into the fewest equal steps no
-larger than ``time_step``. With ``[time] adaptive = true`` the steps follow a
+larger than ``dt``. With ``[time] adaptive = true`` the steps follow a
 local error estimate and still land exactly on the frame times. The state at
 ``t = 0`` is always the first frame.
 """

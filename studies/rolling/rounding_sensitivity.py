@@ -39,7 +39,7 @@ def trajectory(cfg, steps: int, summation=None) -> tuple[np.ndarray, np.ndarray]
         stepper = build_stepper(cfg)
         state = initial_state(cfg)
         pos, its = [], []
-        dt = cfg.time_step
+        dt = cfg.dt
         for k in range(steps):
             state, rep = stepper.advance(state, (k + 1) * dt)
             pos.append(state.positions.copy())

@@ -431,7 +431,7 @@ class SimulationConfig(Frozen):
                 / self.filament.bending_stiffness)
 
     @property
-    def time_step(self) -> float:
+    def dt(self) -> float:
         """The resolved time step (time).
 
         An explicit ``dt``; ``reference_dt`` for ``dt = "reference"``; or
@@ -451,19 +451,19 @@ class SimulationConfig(Frozen):
         """Number of time steps of the run.
 
         ``[time] steps`` when given. For ``beat_cycles`` runs the ratio
-        ``r = beat_cycles · beat_period / time_step`` is rounded to the
+        ``r = beat_cycles · beat_period / dt`` is rounded to the
         nearest integer when it is within a relative 1e-9 of one (so that
         e.g. ``steps_per_beat`` runs give exactly ``beat_cycles ·
         steps_per_beat`` steps despite floating-point error); otherwise it is
         rounded up (``ceil``), so the run covers at least ``end_time`` and
-        ``total_steps · time_step`` may exceed ``end_time`` by less than one
+        ``total_steps · dt`` may exceed ``end_time`` by less than one
         step. Always >= 1.
         """
         t = self.time
         if t.steps is not None:
             return t.steps
         assert t.beat_cycles is not None and self.beat_period is not None
-        ratio = t.beat_cycles * self.beat_period / self.time_step
+        ratio = t.beat_cycles * self.beat_period / self.dt
         nearest = round(ratio)
         if abs(ratio - nearest) <= _STEP_ROUNDING_RTOL * ratio:
             n = int(nearest)
@@ -475,11 +475,11 @@ class SimulationConfig(Frozen):
     def end_time(self) -> float:
         """Nominal end time of the run (time), starting from t = 0.
 
-        ``total_steps · time_step`` for runs given in steps, and
+        ``total_steps · dt`` for runs given in steps, and
         ``beat_cycles · beat_period`` for runs given in beats.
         """
         t = self.time
         if t.steps is not None:
-            return t.steps * self.time_step
+            return t.steps * self.dt
         assert t.beat_cycles is not None and self.beat_period is not None
         return t.beat_cycles * self.beat_period

@@ -76,17 +76,17 @@ class FixedSteps:
 
     Attributes
     ----------
-    step : float
+    dt : float
         Step size (time).
     steps_per_frame : int
         Steps between saved frames.
     total_steps : int
         Steps of the whole run.
     frame_interval : float | None
-        Exact time between frames for ``per_beat`` output (else None: times are ``k · step``).
+        Exact time between frames for ``per_beat`` output (else None: times are ``k · dt``).
     """
 
-    step: float
+    dt: float
     steps_per_frame: int
     total_steps: int
     frame_interval: float | None = None
@@ -94,10 +94,10 @@ class FixedSteps:
     @classmethod
     def from_config(cls, cfg) -> FixedSteps:
         """The grid a :class:`~flagellum.config.SimulationConfig` asks for."""
-        dt = cfg.time_step
+        dt = cfg.dt
         per_beat = cfg.output.per_beat
         if per_beat is None:
-            return cls(step=dt, steps_per_frame=int(cfg.output.every),
+            return cls(dt=dt, steps_per_frame=int(cfg.output.every),
                        total_steps=int(cfg.total_steps))
         interval = cfg.beat_period / per_beat
         sub = max(1, math.ceil(interval / dt * (1.0 - 1e-12)))
@@ -105,13 +105,13 @@ class FixedSteps:
             frames = int(math.floor(cfg.time.steps * dt / interval + 1e-9))
         else:
             frames = int(round(cfg.end_time / interval))
-        return cls(step=interval / sub, steps_per_frame=sub, total_steps=max(frames, 1) * sub,
+        return cls(dt=interval / sub, steps_per_frame=sub, total_steps=max(frames, 1) * sub,
                    frame_interval=interval)
 
     def time(self, k: int) -> float:
         """Exact time at the end of step ``k`` (``k = 0`` is the start)."""
         if self.frame_interval is None:
-            return k * self.step
+            return k * self.dt
         j, r = divmod(k, self.steps_per_frame)
         return j * self.frame_interval + r * (self.frame_interval / self.steps_per_frame)
 
@@ -154,7 +154,7 @@ class AdaptiveSteps:
 
     Parameters
     ----------
-    first_step : float
+    first_dt : float
         Size of the first step (time).
     frame_interval : float
         Time between frames (time).
@@ -162,7 +162,7 @@ class AdaptiveSteps:
         End of the run (time).
     tolerance : float
         Allowed local error of any segment position (length).
-    min_step : float
+    min_dt : float
         Smallest step (time) the controller takes; a step at this size is accepted
         whatever its error estimate (and counted in ``floor_steps``), so a run can
         never stall. Default: no floor.
@@ -170,12 +170,12 @@ class AdaptiveSteps:
         Broyden iterations above which the next step is shortened.
     """
 
-    def __init__(self, first_step: float, frame_interval: float, end_time: float,
-                 tolerance: float, min_step: float = 0.0,
+    def __init__(self, first_dt: float, frame_interval: float, end_time: float,
+                 tolerance: float, min_dt: float = 0.0,
                  max_iterations_hint: int = 12) -> None:
-        self.min_step = min(min_step, frame_interval)
+        self.min_dt = min(min_dt, frame_interval)
         self.floor_steps = 0
-        self.step = max(min(first_step, frame_interval), self.min_step)
+        self.dt = max(min(first_dt, frame_interval), self.min_dt)
         self.frame_interval = frame_interval
         self.frames_total = max(1, int(round(end_time / frame_interval)))
         self.tolerance = tolerance
@@ -189,9 +189,9 @@ class AdaptiveSteps:
     def from_config(cls, cfg) -> AdaptiveSteps:
         """The controller of an adaptive :class:`~flagellum.config.SimulationConfig`."""
         interval = cfg.beat_period / cfg.output.per_beat
-        return cls(first_step=cfg.time_step, frame_interval=interval, end_time=cfg.end_time,
+        return cls(first_dt=cfg.dt, frame_interval=interval, end_time=cfg.end_time,
                    tolerance=cfg.time.error_tolerance * cfg.length,
-                   min_step=cfg.reference_dt)
+                   min_dt=cfg.reference_dt)
 
     def _frame_time(self, j: int) -> float:
         return j * self.frame_interval
@@ -200,11 +200,11 @@ class AdaptiveSteps:
         """End time of the next step: ``t + h``, never past the next frame time.
 
         A step with no error estimate (the first two of a run) is at most the floor
-        ``min_step`` (when there is one).
+        ``min_dt`` (when there is one).
         """
-        step = self.step
-        if state.previous_step <= 0.0 and self.min_step > 0.0:
-            step = min(step, self.min_step)
+        step = self.dt
+        if state.previous_step <= 0.0 and self.min_dt > 0.0:
+            step = min(step, self.min_dt)
         target = self._frame_time(self.frame + 1)
         remaining = target - state.time
         stretch = 1.0 if self._just_rejected else 1.2  # never stretch a step just shortened
@@ -241,9 +241,9 @@ class AdaptiveSteps:
         else:
             ratio = err / self.tolerance
             factor = 2.0 if ratio == 0.0 else min(2.0, max(0.2, 0.9 * ratio ** (-1.0 / 3.0)))
-            if ratio > 1.0 and h > self.min_step * (1.0 + 1e-9):
+            if ratio > 1.0 and h > self.min_dt * (1.0 + 1e-9):
                 self.rejected += 1
-                self.step = max(h * factor, self.min_step)
+                self.dt = max(h * factor, self.min_dt)
                 self._just_rejected = True
                 return False
             if ratio > 1.0:
@@ -251,7 +251,7 @@ class AdaptiveSteps:
         self._just_rejected = False
         if report.iterations > self.max_iterations_hint or report.retries:
             factor = min(factor, 0.7)
-        self.step = min(max(h * factor, self.min_step), self.frame_interval)
+        self.dt = min(max(h * factor, self.min_dt), self.frame_interval)
         if math.isclose(after.time, self._frame_time(self.frame + 1), rel_tol=0, abs_tol=0):
             self.frame += 1
         return True
@@ -270,12 +270,12 @@ class AdaptiveSteps:
 
     def state(self) -> dict[str, float]:
         """Controller state for checkpoints."""
-        return {"step": self.step, "frame": self.frame, "rejected": self.rejected,
+        return {"step": self.dt, "frame": self.frame, "rejected": self.rejected,
                 "just_rejected": int(self._just_rejected), "floor_steps": self.floor_steps}
 
     def restore(self, values: dict[str, float]) -> None:
         """Restore :meth:`state`."""
-        self.step = float(values["step"])
+        self.dt = float(values["step"])
         self.frame = int(values["frame"])
         self.rejected = int(values["rejected"])
         self._just_rejected = bool(int(values["just_rejected"]))
