@@ -1,4 +1,5 @@
-"""The simulator imports nothing of the analysis, the imaging, the figures or the sweeps.
+"""The simulator imports nothing of the analysis, the imaging, the figures or the sweeps;
+the figures are drawn in one package (flagellum.viz).
 
 A run needs the rod, the fluid, the driving, the solver, the state, the store and the
 configuration; what is done with a run afterwards (analysis, imaging, figures, sweeps)
@@ -69,3 +70,32 @@ def test_the_check_sees_an_indirect_import():
     found = layering_violations(graph)
     assert any(v.startswith("flagellum.simulation -> ") and "flagellum.rotations" in v
                and v.endswith("flagellum.analysis.geometry") for v in found)
+
+
+def matplotlib_outside_viz(root) -> list[str]:
+    """The modules outside ``flagellum/viz/`` whose source imports matplotlib."""
+    import re
+
+    found = []
+    for path in sorted(root.rglob("*.py")):
+        rel = path.relative_to(root).as_posix()
+        if rel.startswith("viz/"):
+            continue
+        if re.search(r"^\s*(import|from)\s+matplotlib", path.read_text(), flags=re.M):
+            found.append(rel)
+    return found
+
+
+def test_every_figure_is_drawn_in_viz(tmp_path):
+    """Figures live in one package: nothing outside flagellum.viz imports matplotlib (and
+    the check sees one that does)."""
+    from pathlib import Path
+
+    import flagellum
+
+    root = Path(flagellum.__file__).parent
+    assert matplotlib_outside_viz(root) == []
+    (tmp_path / "viz").mkdir()
+    (tmp_path / "viz" / "ok.py").write_text("import matplotlib\n")
+    (tmp_path / "sweep.py").write_text("def f():\n    from matplotlib.figure import Figure\n")
+    assert matplotlib_outside_viz(tmp_path) == ["sweep.py"]

@@ -14,7 +14,7 @@ import pytest
 from typer.testing import CliRunner
 
 from flagellum.cli import app
-from flagellum.sweep.phasemap import Catalogue, _growth_contour, points
+from flagellum.viz.phasemap import Catalogue, _growth_contour, points
 
 runner = CliRunner()
 K2, K4 = 2 * math.pi, 4 * math.pi

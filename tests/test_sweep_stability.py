@@ -20,7 +20,7 @@ from flagellum.config import ConfigError, config_from_toml
 from flagellum.stability import stability_point
 from flagellum.sweep import load_sweep, run_sweep
 from flagellum.sweep.keys import run_key
-from flagellum.sweep.phasemap import Catalogue, MapError, stability_boundary
+from flagellum.viz.phasemap import Catalogue, MapError, stability_boundary
 
 BASE = """\
 [filament]

@@ -47,7 +47,7 @@ def phasemap(
     Exit codes: 0 done, 2 bad input (no catalogue, unknown key), 4 OUTPUT exists (use
     --force) or cannot be written.
     """
-    from flagellum.sweep.phasemap import Catalogue, MapError, draw, points, stability_boundary
+    from flagellum.viz.phasemap import Catalogue, MapError, draw, points, stability_boundary
 
     if output is None and not as_json:
         fail("give --output/-o MAP.png, or --json for the points", code=2)

@@ -65,7 +65,7 @@ def stability(
     except RuntimeError as exc:
         fail(str(exc), code=3)
     if figure is not None:
-        from flagellum.stability.figure import mode_figure
+        from flagellum.viz.stability import mode_figure
 
         result, orbit, _, spectrum, history = result
         try:

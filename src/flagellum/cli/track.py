@@ -131,7 +131,7 @@ def track(
             else:
                 result = track_video(vid, settings)
             if overlay is not None:
-                from flagellum.imaging.overlay import write_overlay
+                from flagellum.viz.overlay import write_overlay
 
                 with replaced_atomically(overlay, sync=False, keep_ending=True) as partial:
                     write_overlay(vid, result, partial)

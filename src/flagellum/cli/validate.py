@@ -73,7 +73,7 @@ def validate_command(
     one_blas_thread()
     result = run_validation(name)
     if figure is not None:
-        from flagellum.validation.figures import validation_figure
+        from flagellum.viz.validation import validation_figure
 
         try:
             with replaced_atomically(figure, sync=False, keep_ending=True) as partial:

@@ -4,7 +4,7 @@ A sweep file names a base configuration and axes (dotted keys of the simulate
 configuration); :func:`load_sweep` expands them into runs keyed by a hash of their
 resolved settings, :func:`run_sweep` executes the missing ones (in this process, on
 every local core, or through Dask ``distributed``), analyses each and keeps the
-catalogue (``CATALOGUE/runs.csv``); :mod:`flagellum.sweep.phasemap` draws it. See
+catalogue (``CATALOGUE/runs.csv``); :mod:`flagellum.viz.phasemap` draws it. See
 ``docs/sweeps.md``.
 """
 

@@ -1,4 +1,17 @@
-"""Figures and animations of beat analyses (matplotlib, Agg; no pyplot state)."""
+"""Every figure of the package (matplotlib, Agg; no pyplot state), one module per kind:
+
+* :mod:`~flagellum.viz.plots` and :mod:`~flagellum.viz.animate`: a beat analysis
+  (``flagellum plot``, ``flagellum animate``);
+* :mod:`~flagellum.viz.phasemap`: phase maps of sweep catalogues (``flagellum phasemap``);
+* :mod:`~flagellum.viz.stability`: one stability point's leading mode (``flagellum
+  stability --figure``);
+* :mod:`~flagellum.viz.validation`: the near-wall validations (``flagellum validate -o``);
+* :mod:`~flagellum.viz.overlay`: tracked centrelines over the video (``flagellum track
+  --overlay``).
+
+Only the first two are imported here; the others load their own subjects (catalogues,
+the stability operator, tracks) when imported.
+"""
 
 from flagellum.viz.animate import animate
 from flagellum.viz.plots import (
