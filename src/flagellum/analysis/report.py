@@ -60,6 +60,7 @@ from flagellum.analysis.trajectory import (
     TrajectoryError,
     from_array,
     from_dataset,
+    positive_attribute,
     read_trajectory,
 )
 from flagellum.analysis.window import (
@@ -131,14 +132,6 @@ def _finite(x: Any) -> Any:
     return x
 
 
-def _scale(attrs: dict, key: str) -> float | None:
-    try:
-        value = float(np.ravel(attrs[key])[0])
-    except (KeyError, TypeError, ValueError, IndexError):
-        return None
-    return value if math.isfinite(value) and value > 0 else None
-
-
 def _report_units(attrs: dict, f_beat: float | None, length: float,
                   dim: int) -> tuple[dict, dict, float | None]:
     """The units of the report's dimensional fields, the physical conversion, and the
@@ -169,7 +162,7 @@ def _report_units(attrs: dict, f_beat: float | None, length: float,
     else:
         time_unit = "time unit of the file"
     f_hz = f_beat if (seconds or not simulation) else None
-    ls, ts = _scale(attrs, "length_scale_um"), _scale(attrs, "time_scale_s")
+    ls, ts = positive_attribute(attrs, "length_scale_um"), positive_attribute(attrs, "time_scale_s")
     if simulation and ls and ts:
         physical = {"length_scale_um": ls, "time_scale_s": ts,
                     "beat_frequency_hz": (f_beat / ts) if f_beat else None}

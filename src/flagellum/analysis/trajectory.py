@@ -32,6 +32,7 @@ __all__ = [
     "TrajectoryError",
     "from_array",
     "from_dataset",
+    "positive_attribute",
     "read_trajectory",
     "write_trajectory",
 ]
@@ -221,6 +222,16 @@ def _move_axes(arr: np.ndarray, n_time: int, last_sizes: tuple[int, ...], name: 
             )
         arr = np.moveaxis(arr, axes[0], 2)
     return arr
+
+
+def positive_attribute(attrs: dict, key: str) -> float | None:
+    """The attribute ``key`` of a file as a positive finite number (its first element for
+    an array), else None (missing, not a number, zero, negative or not finite)."""
+    try:
+        value = float(np.ravel(attrs[key])[0])
+    except (KeyError, TypeError, ValueError, IndexError):
+        return None
+    return value if np.isfinite(value) and value > 0 else None
 
 
 def read_trajectory(path: str | os.PathLike) -> Trajectory:

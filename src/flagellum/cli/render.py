@@ -78,6 +78,7 @@ def render(
 
     try:
         from flagellum.analysis import TrajectoryError, read_trajectory
+        from flagellum.analysis.trajectory import positive_attribute
     except ImportError:  # pragma: no cover - the analysis module ships with the package
         fail("flagellum.analysis is needed to read trajectory files.")
     if view not in _VIEWS:
@@ -93,7 +94,8 @@ def render(
         fail(str(exc))
     attrs = traj.attrs
     units_um = str(attrs.get("length_units", "")).lower() in ("um", "µm", "micron")
-    physical = _attr(attrs, "length_scale_um"), _attr(attrs, "time_scale_s")  # [physical]
+    physical = (positive_attribute(attrs, "length_scale_um"),  # [physical]
+                positive_attribute(attrs, "time_scale_s"))
     if length_scale is None and physical[0]:
         length_scale = physical[0]
     if time_scale is None and physical[1]:
@@ -145,15 +147,6 @@ def render(
         f"{output}: {rendered.video.n_frames} frames of {rows}x{cols} pixels, "
         f"{pixel_size:g} µm/pixel, {rendered.video.frame_rate or 0:.4g} frames/s"
     )
-
-
-def _attr(attrs: dict, key: str) -> float | None:
-    """A positive number from the file's attributes, else None."""
-    try:
-        value = float(np.ravel(attrs[key])[0])
-    except (KeyError, TypeError, ValueError, IndexError):
-        return None
-    return value if np.isfinite(value) and value > 0 else None
 
 
 def _filament_length(traj) -> float:
