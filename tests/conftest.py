@@ -9,6 +9,7 @@ oracle reports green on wrong physics.
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
@@ -55,8 +56,10 @@ def reference_dir() -> Path:
     return DATA
 
 
-#: ``shared/reference`` beside the repository: the full ``long_*`` runs (slow suite only).
-SHARED_REFERENCE = Path(__file__).resolve().parents[2] / "shared" / "reference"
+#: ``shared/reference`` beside the repository, or where ``$FLAGELLUM_SHARED_REFERENCE``
+#: says (a clone elsewhere): the full ``long_*`` runs (slow suite only).
+SHARED_REFERENCE = Path(os.environ.get("FLAGELLUM_SHARED_REFERENCE") or
+                        Path(__file__).resolve().parents[2] / "shared" / "reference")
 
 
 @pytest.fixture(scope="session")
@@ -65,7 +68,8 @@ def shared_reference_dir() -> Path:
     repository); fails, never skips, when it is absent: only slow tests use it."""
     if not SHARED_REFERENCE.is_dir():
         pytest.fail(f"the slow oracle tests need {SHARED_REFERENCE} (the team's shared "
-                    "reference data beside the repository)", pytrace=False)
+                    "reference data beside the repository; elsewhere set "
+                    "FLAGELLUM_SHARED_REFERENCE to its folder)", pytrace=False)
     return SHARED_REFERENCE
 
 
