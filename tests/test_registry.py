@@ -126,3 +126,19 @@ def test_a_run_of_built_in_parts_never_scans_for_plugins():
     done = _python(code, "")
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["False", "True"]
+
+
+def test_the_rod_body_says_its_state_and_its_run_file_variables():
+    """The loop takes the checkpoint's state class and the run file's extra variables from
+    the problem's body, not from the rod model's name."""
+    from flagellum.cosserat import CosseratState
+    from flagellum.state import RodState
+
+    kirchhoff = assemble(SimulationConfig(filament={"segments": 10})).bodies[0]
+    assert kirchhoff.state_type is RodState and kirchhoff.variables is None
+    cosserat = assemble(SimulationConfig(
+        filament={"segments": 10, "model": "cosserat", "shear_stiffness": 1e6},
+        fluid={"model": "rft"})).bodies[0]
+    assert cosserat.state_type is CosseratState
+    assert list(cosserat.variables.variables) == ["sliding", "active_force", "shear"]
+    assert cosserat.variables.dimensions == {"joint": 9, "d123": 3}

@@ -38,7 +38,7 @@ from flagellum.solver.reference import ReferenceStepper
 from flagellum.solver.stepper import Stepper
 from flagellum.state import RodState
 from flagellum.stops import below_wall_limit
-from flagellum.store import RunFileError, read_frame
+from flagellum.store import ExtraVariables, RunFileError, read_frame
 
 __all__ = ["Body", "Problem", "StepperProtocol", "assemble",
            "build_driving", "build_forces", "build_hydrodynamics", "build_rod",
@@ -48,7 +48,14 @@ __all__ = ["Body", "Problem", "StepperProtocol", "assemble",
 class StepperProtocol(Protocol):
     """What the time loop asks of a stepper (:class:`~flagellum.solver.stepper.Stepper`,
     the replica's :class:`~flagellum.solver.reference.ReferenceStepper`, the Cosserat
-    rod's :class:`~flagellum.cosserat.solver.CosseratStepper`)."""
+    rod's :class:`~flagellum.cosserat.solver.CosseratStepper`).
+
+    A stepper whose state is not a :class:`~flagellum.state.RodState`, or which saves more
+    than positions and orientations at every frame, also says so with the attributes
+    ``state_type`` (the state's class) and ``frame_variables`` (an
+    :class:`~flagellum.store.ExtraVariables`), which :func:`assemble` puts on its
+    :class:`Body`.
+    """
 
     def advance(self, state: Any, time: float) -> tuple[Any, Any]:
         """The state at ``time`` from ``state``, and the step's report."""
@@ -73,7 +80,8 @@ class StepperProtocol(Protocol):
 
 @dataclass(frozen=True)
 class Body:
-    """One body of a problem: its name, its kind and its size.
+    """One body of a problem: its name, its kind, its size, the state it is stepped in and
+    what its run file holds of it beyond the positions and orientations.
 
     Attributes
     ----------
@@ -83,11 +91,19 @@ class Body:
         ``"rod"`` (a chain of segments with a frame each).
     segments : int
         Segments of a rod.
+    state_type : type
+        The state's class (:class:`~flagellum.state.RodState`, or the rod model's own, e.g.
+        :class:`~flagellum.cosserat.CosseratState`): what the checkpoint holds.
+    variables : ExtraVariables or None
+        The per-frame variables the rod model adds to the run file (the Cosserat rod's
+        sliding, active force and shear); None for none.
     """
 
     name: str
     kind: str
     segments: int
+    state_type: type = RodState
+    variables: ExtraVariables | None = None
 
 
 @dataclass(frozen=True)
@@ -152,7 +168,10 @@ def assemble(cfg: SimulationConfig) -> Problem:
     driving = build_driving(cfg)
     forces = build_forces(cfg)
     stepper = ROD_MODELS.build(cfg.filament.model, cfg, hydrodynamics, driving, forces)
-    return Problem(config=cfg, bodies=(Body("flagellum", "rod", cfg.filament.segments),),
+    rod = Body("flagellum", "rod", cfg.filament.segments,
+               state_type=getattr(stepper, "state_type", RodState),
+               variables=getattr(stepper, "frame_variables", None))
+    return Problem(config=cfg, bodies=(rod,),
                    rod=build_rod(cfg), hydrodynamics=hydrodynamics, driving=driving,
                    forces=tuple(forces), stepper=stepper)
 

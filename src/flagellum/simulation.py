@@ -33,10 +33,9 @@ import numpy as np
 
 from flagellum.blas_threads import one_blas_thread
 from flagellum.config import SimulationConfig
-from flagellum.cosserat.solver import CosseratState
-from flagellum.cosserat.store import frame_variables
 from flagellum.problem import assemble
 from flagellum.solver.stepper import StepFailure
+from flagellum.state import RodState
 from flagellum.stops import SettleMonitor, below_wall_limit
 from flagellum.store import (
     Checkpoint,
@@ -239,18 +238,19 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
     n = cfg.filament.segments
     to_file = path is not None
     target = Path(path) if to_file else None
-    cosserat = cfg.filament.model == "cosserat"
-    extras = frame_variables(n) if cosserat else None  # the model's per-frame variables
+    rod = problem.bodies[0]
+    extras = rod.variables  # the rod model's per-frame variables
     if resume:
         if not to_file:
             raise ResumeError("resume needs the path of the run file to continue")
         if not target.exists():
             raise ResumeError(f"cannot resume: {target} does not exist")
         try:
-            checkpoint, stored = read_checkpoint(target, CosseratState if cosserat else None)
+            checkpoint, stored = read_checkpoint(
+                target, None if rod.state_type is RodState else rod.state_type)
         except RunFileError as exc:
             old = ""
-            if cosserat and "no checkpoint group" in str(exc):
+            if cfg.filament.model == "cosserat" and "no checkpoint group" in str(exc):
                 old = (" (Cosserat runs written before their checkpoint existed cannot be "
                        "continued: run it again with --force)")
             raise ResumeError(f"cannot resume: {exc}{old}") from exc

@@ -27,6 +27,7 @@ import numba
 import numpy as np
 
 from flagellum.cosserat.axoneme import SlidingControl
+from flagellum.cosserat.store import frame_variables
 from flagellum.forces import ExternalForce, StericRepulsion
 from flagellum.rod.cosserat import (
     CosseratGeometry,
@@ -45,6 +46,7 @@ from flagellum.solver.broyden import bad_broyden
 from flagellum.solver.jacobian import InverseJacobian, finite_difference_jacobian
 from flagellum.solver.residual import StepCoefficients
 from flagellum.solver.stepper import HalvingSteps, StepReport
+from flagellum.store import ExtraVariables
 
 
 @numba.njit(cache=True)
@@ -384,7 +386,22 @@ class CosseratStepper(HalvingSteps):
         Prescribed moments at the end of the step instead of its start.
     forces : sequence of ExternalForce, optional
         External forces (:mod:`flagellum.forces`); default the rod's steric repulsion.
+
+    Attributes
+    ----------
+    state_type : type
+        :class:`CosseratState`, the state it steps (what a run's checkpoint holds).
+    frame_variables : ExtraVariables
+        Its per-frame variables beyond the positions and orientations (sliding, active
+        force, shear: :mod:`flagellum.cosserat.store`).
     """
+
+    state_type: ClassVar[type] = CosseratState
+
+    @property
+    def frame_variables(self) -> ExtraVariables:
+        """The run file's extra per-frame variables of this rod."""
+        return frame_variables(self.rod.segments)
 
     def __init__(self, rod: RodParameters, shear_stiffness: ShearStiffness, hydrodynamics,
                  driving=None, control: SlidingControl | None = None, *, tolerance: float = 1e-8,
