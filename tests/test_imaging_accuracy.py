@@ -151,10 +151,10 @@ def test_temporal_background_used_for_a_swimming_cell():
 
 
 def test_track_analysis_is_the_file_analysis(planar, tmp_path):
-    """analyze_track on a TrackResult and the analysis of its track file (what
-    `flagellum analyze TRACK.nc` runs) are one computation: the same report, except the
-    2D-view signs that only the file holds (the untruncated projected length and the head
-    intensity; analyze_track measures those with detect_roll instead)."""
+    """analyze_track on a TrackResult, the analysis of its track file (what
+    `flagellum analyze TRACK.nc` runs) and that of its Dataset (TrackResult.to_dataset) are
+    one computation: the same report but for its source, the 2D-view signs (the
+    untruncated projected length and the head intensity) included."""
     from flagellum.analysis import beat_report
     from flagellum.imaging import write_track
 
@@ -162,9 +162,10 @@ def test_track_analysis_is_the_file_analysis(planar, tmp_path):
     path = write_track(result, tmp_path / "track.nc")
     from_file = beat_report(path).to_dict()
     in_memory = analyze_track(result).analysis.to_dict()
-    view = {"source", "classification", "beat_type_confidence", "beat_type_reason",
-            "projected_length_variation", "head_intensity_variation"}
-    assert from_file.keys() == in_memory.keys()
+    from_dataset = beat_report(result.to_dataset()).to_dict()
     assert from_file["beat_type"] == in_memory["beat_type"] == "planar"
-    for key in from_file.keys() - view:
-        assert from_file[key] == in_memory[key], key
+    assert from_file["head_intensity_variation"] is not None
+    assert from_file["projected_length_variation"] is not None
+    for other in (in_memory, from_dataset):
+        assert {k: v for k, v in other.items() if k != "source"} == \
+            {k: v for k, v in from_file.items() if k != "source"}

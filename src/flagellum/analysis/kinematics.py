@@ -307,20 +307,16 @@ def wall_height(traj: Trajectory, window: Window, geometry: FrameGeometry,
     return WallHeight(True, height, info)
 
 
-def _track_signs(source: str, t: np.ndarray, dt: float) -> tuple[float | None, float | None]:
-    """Projected-length and head-intensity modulation from a ``flagellum track`` file.
+def _track_signs(f: dict, t: np.ndarray, dt: float) -> tuple[float | None, float | None]:
+    """Projected-length and head-intensity modulation from a track's per-frame
+    measurements (:attr:`Trajectory.track_variables`).
 
-    The positions are truncated to a common length, so the file's ``arclength`` (the
-    projected length of the whole extracted centreline) and ``head_intensity`` are read.
+    The positions are truncated to a common length, so the track's ``arclength`` (the
+    projected length of the whole extracted centreline) and ``head_intensity`` are used.
     """
     from flagellum.analysis.spectra import modulation
-    from flagellum.store import read_variables
 
     length_mod = head_mod = None
-    try:
-        f = read_variables(source, ("time", "valid", "arclength", "head_intensity"))
-    except OSError:  # an unreadable file has no extras: the modulations stay unknown
-        return length_mod, head_mod
     if "time" not in f:
         return length_mod, head_mod
     time = np.asarray(f["time"], dtype=float)
@@ -346,8 +342,8 @@ def projection_view(traj: Trajectory, window: Window, geometry: FrameGeometry,
     Parameters
     ----------
     traj : Trajectory
-        The 2D record; a ``flagellum track`` file's ``arclength`` and
-        ``head_intensity`` variables are read from the file.
+        The 2D record; a ``flagellum track`` record's ``arclength`` and
+        ``head_intensity`` (:attr:`Trajectory.track_variables`) are used.
     window : Window
     geometry : FrameGeometry
         Geometry of the analysed frames.
@@ -369,8 +365,8 @@ def projection_view(traj: Trajectory, window: Window, geometry: FrameGeometry,
             amp_mod = _nan_none(
                 modulation(swim.moving_average(amp, width)[width // 2: t.size - width // 2]))
     head_mod = None
-    if is_track(traj.attrs) and traj.source:
-        tracked_length, head_mod = _track_signs(traj.source, t, dt)
+    if is_track(traj.attrs) and traj.track_variables:
+        tracked_length, head_mod = _track_signs(traj.track_variables, t, dt)
         if tracked_length is not None:
             length_mod = tracked_length
     return ProjectionView(length_mod, head_mod, amp_mod)

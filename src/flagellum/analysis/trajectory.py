@@ -58,6 +58,12 @@ class Trajectory:
         converted to plain Python/NumPy values.
     source : str or None
         Where the data came from (a path), for reports.
+    track_variables : dict of ndarray
+        A ``flagellum track`` record's per-frame measurements, as the tracker wrote them
+        for every frame (rejected ones included): ``time`` (T_all,), ``valid``,
+        ``arclength`` (the whole extracted centreline's projected length) and
+        ``head_intensity``; empty for other trajectories. The analysis's 2D-view signs
+        read them (:func:`flagellum.analysis.kinematics.projection_view`).
     """
 
     time: np.ndarray
@@ -65,6 +71,7 @@ class Trajectory:
     quaternion: np.ndarray | None = None
     attrs: dict[str, Any] = field(default_factory=dict)
     source: str | None = None
+    track_variables: dict[str, np.ndarray] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.time, self.position, self.quaternion = _validate(
@@ -115,7 +122,8 @@ class Trajectory:
         """Frames ``start:stop`` as a new trajectory (shares the attributes)."""
         q = None if self.quaternion is None else self.quaternion[start:stop]
         return Trajectory(
-            self.time[start:stop], self.position[start:stop], q, dict(self.attrs), self.source
+            self.time[start:stop], self.position[start:stop], q, dict(self.attrs), self.source,
+            self.track_variables,
         )
 
 
@@ -314,7 +322,19 @@ def _from_centrelines(data: dict, attrs: dict, path: str) -> Trajectory:
             raise TrajectoryError(f"{path}: no frame has finite time and positions.")
         time, position = time[keep], position[keep]
         quat = None if quat is None else quat[keep]
-    return Trajectory(time, position, quat, attrs, path)
+    return Trajectory(time, position, quat, attrs, path, track_variables(data))
+
+
+#: a track's per-frame measurements (:attr:`Trajectory.track_variables`)
+TRACK_VARIABLES = ("time", "valid", "arclength", "head_intensity")
+
+
+def track_variables(data: dict) -> dict[str, np.ndarray]:
+    """The per-frame measurements of a track among ``data`` (as stored), or {} when it has
+    none (a run, a plain trajectory)."""
+    if "arclength" not in data and "head_intensity" not in data:
+        return {}
+    return {k: np.asarray(data[k]) for k in TRACK_VARIABLES if k in data}
 
 
 def write_trajectory(path: str | os.PathLike, traj: Trajectory) -> None:

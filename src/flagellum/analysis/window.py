@@ -222,7 +222,8 @@ def prepare_record(traj: Trajectory, skip_cycles: float = 0.0,
         notes.append("frames were unevenly spaced in time: linearly interpolated onto an even grid")
         if q_u is not None:
             q_u = q_u / np.linalg.norm(q_u, axis=-1, keepdims=True)
-        traj = Trajectory(t_u, pos_u, q_u, dict(traj.attrs), traj.source)
+        traj = Trajectory(t_u, pos_u, q_u, dict(traj.attrs), traj.source,
+                          traj.track_variables)
     n_frames_total = traj.n_frames
     file_time_start = float(traj.time[0])
     cut_here = bool(skip_cycles and skip_cycles > 0 and omega_drive is not None)

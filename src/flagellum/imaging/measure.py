@@ -214,7 +214,9 @@ def analyze_track(track, **kwargs: Any) -> TrackAnalysis:
     # TrackResult and `flagellum analyze TRACK.nc` are the same computation
     attrs = {"length_units": "um", "time_units": "s", "producer": "flagellum track",
              "exact_positions": 0}
-    traj = Trajectory(time[valid], position[valid], None, attrs, "track")
+    measured = {"time": time, "valid": valid.astype(np.int8), "arclength": length,
+                "head_intensity": head}
+    traj = Trajectory(time[valid], position[valid], None, attrs, "track", measured)
     result = beat_report(traj, **kwargs)
     roll = detect_roll(time, np.where(valid, head, np.nan), np.where(valid, length, np.nan),
                        **settings_roll)  # fmt: skip

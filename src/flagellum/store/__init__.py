@@ -23,7 +23,6 @@ from flagellum.store.files import (
     dataset_centrelines,
     load_dataset,
     read_centrelines,
-    read_variables,
     write_centrelines,
     write_dataset,
 )
@@ -62,7 +61,6 @@ __all__ = [
     "read_checkpoint",
     "read_frame",
     "read_run",
-    "read_variables",
     "remove_run",
     "run_attributes",
     "run_status",

@@ -25,7 +25,10 @@ if TYPE_CHECKING:
     import xarray as xr
 
 #: variables the analysis reads when present
-_CENTRELINE_VARIABLES = ("time", "position", "quaternion", "valid")
+#: what the analysis reads of a trajectory file: the centrelines and, where a track has
+#: them, its per-frame measurements (whole projected length, head intensity)
+_CENTRELINE_VARIABLES = ("time", "position", "quaternion", "valid", "arclength",
+                         "head_intensity")
 
 
 def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str], *, exact: bool) -> Path:
@@ -113,8 +116,8 @@ def read_centrelines(path: str | os.PathLike[str]) -> tuple[dict[str, np.ndarray
     Returns
     -------
     data : dict of ndarray
-        ``time``, ``position`` and, where present, ``quaternion`` and ``valid``, as stored
-        (axes not yet reordered).
+        ``time``, ``position`` and, where present, ``quaternion``, ``valid`` and a
+        track's ``arclength`` and ``head_intensity``, as stored (axes not yet reordered).
     attributes : dict
         Root attributes as plain values, with ``exact_positions`` set.
 
@@ -172,33 +175,6 @@ def dataset_centrelines(ds, name: str = "the Dataset") -> tuple[dict[str, np.nda
     data = {k: np.asarray(ds[k].values) for k in _CENTRELINE_VARIABLES if k in names}
     attrs = {k: plain_value(v) for k, v in ds.attrs.items() if not k.startswith("_")}
     return data, with_exactness(attrs)
-
-
-def read_variables(path: str | os.PathLike[str], names: tuple[str, ...]) -> dict[str, np.ndarray]:
-    """Those of ``names`` that a single trajectory file holds as root-group variables.
-
-    For a track's per-frame extras (``arclength``, ``head_intensity``, ``valid``...),
-    which :func:`read_centrelines` does not return.
-
-    Parameters
-    ----------
-    path : path-like
-        A NetCDF-4/HDF5 file (a track of ``flagellum track``).
-    names : tuple of str
-        Variables wanted.
-
-    Returns
-    -------
-    dict of ndarray
-        The variables found, as stored; empty when the file is not HDF5 or has none.
-    """
-    import h5py
-
-    path = str(Path(path))
-    if not (os.path.isfile(path) and h5py.is_hdf5(path)):
-        return {}
-    with h5py.File(path, "r") as f:
-        return {k: f[k][()] for k in names if isinstance(f.get(k), h5py.Dataset)}
 
 
 def _read_h5(path: str) -> tuple[dict[str, np.ndarray], dict[str, Any]]:
