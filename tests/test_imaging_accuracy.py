@@ -163,6 +163,7 @@ def test_track_analysis_is_the_file_analysis(planar, tmp_path):
     from_file = beat_report(path).to_dict()
     in_memory = analyze_track(result).analysis.to_dict()
     from_dataset = beat_report(result.to_dataset()).to_dict()
+    assert beat_report(result).to_dict() == from_dataset  # the TrackResult itself
     assert from_file["beat_type"] == in_memory["beat_type"] == "planar"
     assert from_file["head_intensity_variation"] is not None
     assert from_file["projected_length_variation"] is not None

@@ -94,9 +94,11 @@ def load(source: Any, frame_rate: float | None = None) -> Trajectory:
 
     Parameters
     ----------
-    source : str, path-like, xarray.Dataset, Trajectory or array_like (T, P, D)
+    source : str, path-like, xarray.Dataset, Trajectory, TrackResult or array_like (T, P, D)
         A run folder or trajectory file; the Dataset that :func:`flagellum.simulate`
-        returns or :func:`flagellum.store.open_run` opens; a Trajectory; or centrelines.
+        returns or :func:`flagellum.store.open_run` opens; a Trajectory; a
+        :class:`flagellum.imaging.TrackResult` (anything with ``to_dataset()`` giving
+        such a Dataset); or centrelines.
     frame_rate : float, optional
         Frames per time unit, required for a plain array.
     """
@@ -106,6 +108,8 @@ def load(source: Any, frame_rate: float | None = None) -> Trajectory:
         return read_trajectory(source)
     if _is_dataset(source):
         return from_dataset(source)
+    if hasattr(source, "to_dataset") and not isinstance(source, BeatReport):
+        return from_dataset(source.to_dataset())  # a TrackResult of flagellum.imaging
     if frame_rate is None:
         raise TrajectoryError("a plain array of centrelines needs a frame_rate (or give a "
                               "run folder, a trajectory file, a Trajectory or the Dataset "
@@ -509,7 +513,8 @@ def beat_report(
         A run folder or trajectory file (``time`` and ``position`` in the root group, e.g.
         a run file or a ``flagellum track`` file), the Dataset that
         :func:`flagellum.simulate` returns or :func:`flagellum.store.open_run` opens, a
-        Trajectory, or a plain array of centrelines (then ``frame_rate`` is required).
+        Trajectory, a :class:`flagellum.imaging.TrackResult`, or a plain array of
+        centrelines (then ``frame_rate`` is required).
     skip_cycles : float
         Beat cycles discarded at the start (transient). Cycles are driving
         periods when the driving frequency is known, else measured beat periods.
