@@ -335,7 +335,7 @@ def test_a_resumed_cosserat_run_repeats_the_uninterrupted_one_bit_for_bit(tmp_pa
     else:
         run(resumable_config(0.1, adaptive), part)
     checkpoint = read_checkpoint(part, CosseratState)[0]
-    assert checkpoint.inverse is not None and checkpoint.state.previous_step > 0.0
+    assert checkpoint.inverse is not None and checkpoint.state.previous_dt > 0.0
     resumed = run(cfg, part, resume=True)
     assert whole.completed and resumed.completed and resumed.steps == whole.steps
     a, b = open_run(tmp_path / "whole.nc"), open_run(part)

@@ -90,9 +90,9 @@ def _state(n: int, step: float, u: list, lam: list, steps: tuple) -> RodState:
     return RodState(time=1.0, step=3, positions=pos, quaternions=quats,
                     previous_positions=pos - 0.01, earlier_positions=pos - 0.02,
                     increments=u[0], previous_increments=u[1], constraint_forces=lam[0],
-                    previous_constraint_forces=lam[1], last_step=steps[0],
-                    previous_step=steps[1], earlier_increments=u[2],
-                    earlier_constraint_forces=lam[2], earlier_step=steps[2])
+                    previous_constraint_forces=lam[1], last_dt=steps[0],
+                    previous_dt=steps[1], earlier_increments=u[2],
+                    earlier_constraint_forces=lam[2], earlier_dt=steps[2])
 
 
 def _stepper(n: int):
@@ -142,7 +142,7 @@ def test_the_checkpoint_keeps_the_predictors_third_point(tmp_path):
     state = initial_state(cfg)
     for _ in range(4):
         state, _ = stepper.advance(state, state.time + cfg.dt)
-    assert state.earlier_increments is not None and state.earlier_step > 0.0
+    assert state.earlier_increments is not None and state.earlier_dt > 0.0
     cp = Checkpoint(state=state, inverse=None, inverse_step=0.0, stale=True, frames=1,
                     control={})
     with h5netcdf.File(tmp_path / "c.nc", "w") as f:
@@ -152,16 +152,16 @@ def test_the_checkpoint_keeps_the_predictors_third_point(tmp_path):
     np.testing.assert_array_equal(back.earlier_increments, state.earlier_increments)
     np.testing.assert_array_equal(back.earlier_constraint_forces,
                                   state.earlier_constraint_forces)
-    assert back.earlier_step == state.earlier_step
+    assert back.earlier_dt == state.earlier_dt
     state.earlier_increments = state.earlier_constraint_forces = None
-    state.earlier_step = 0.0
+    state.earlier_dt = 0.0
     with h5netcdf.File(tmp_path / "d.nc", "w") as f:
         write_checkpoint_group(f, Checkpoint(state=state, inverse=None, inverse_step=0.0,
                                              stale=True, frames=1, control={}))
     with h5netcdf.File(tmp_path / "d.nc", "r") as f:
         assert "earlier_increments" not in f["checkpoint"].variables
         back = read_checkpoint_group(f["checkpoint"]).state
-    assert back.earlier_increments is None and back.earlier_step == 0.0
+    assert back.earlier_increments is None and back.earlier_dt == 0.0
 
 
 def test_a_configured_residual_gives_the_same_jacobian_without_configuring_again():

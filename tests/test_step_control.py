@@ -72,7 +72,7 @@ def test_error_estimate_is_the_true_local_error(ratio, previous_ratio):
                       previous_positions=_exact(t - h1),
                       earlier_positions=_exact(t - h1 - h2), increments=zeros,
                       previous_increments=zeros, constraint_forces=zeros[:3],
-                      previous_constraint_forces=zeros[:3], last_step=h1, previous_step=h2)
+                      previous_constraint_forces=zeros[:3], last_dt=h1, previous_dt=h2)
     after = RodState(**{**before.__dict__, "time": t + h, "positions": corrector})
     control = AdaptiveSteps(first_dt=h, frame_interval=1.0, end_time=1.0, tolerance=1.0)
     assert control.error(before, after) / true_error == pytest.approx(1.0, abs=0.1)
@@ -176,7 +176,7 @@ def test_bdf3_history_is_fourth_order_locally(ratios):
             previous_positions=r[1], earlier_positions=r[0],
             increments=increment(q[2], q[1]), previous_increments=increment(q[1], q[0]),
             constraint_forces=np.zeros((2, 3)), previous_constraint_forces=np.zeros((2, 3)),
-            last_step=steps[1], previous_step=steps[0])
+            last_dt=steps[1], previous_dt=steps[0])
         c = residual.prepare_step(state, h, np.zeros((2, 3)), order=3)
         assert c.a3 != 0.0
         r_new = _exact(t_new)[:3]

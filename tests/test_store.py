@@ -302,7 +302,7 @@ def _cosserat_state(n: int, rng: np.random.Generator):
         value = getattr(state, f.name)
         if isinstance(value, np.ndarray):
             setattr(state, f.name, rng.standard_normal(value.shape))
-    state.time, state.step, state.last_step, state.previous_step = 0.7, 9, 0.01, 0.02
+    state.time, state.step, state.last_dt, state.previous_dt = 0.7, 9, 0.01, 0.02
     return state
 
 

@@ -38,16 +38,16 @@ class RodState:
         Joint forces ``λ`` of the last (sub-)step.
     previous_constraint_forces : ndarray, shape (N - 1, 3)
         Joint forces of the (sub-)step before that.
-    last_step : float
+    last_dt : float
         Size of the last (sub-)step; 0 before the first (the next is then backward Euler).
-    previous_step : float
+    previous_dt : float
         Size of the (sub-)step before that; 0 if none.
     earlier_increments : ndarray, shape (N, 3), optional
         Increments of the (sub-)step before the previous one (None: not known; the next
         step's predictor is then linear).
     earlier_constraint_forces : ndarray, shape (N - 1, 3), optional
         Joint forces of the (sub-)step before the previous one (None: not known).
-    earlier_step : float
+    earlier_dt : float
         Size of the (sub-)step before the previous one; 0 if none.
     """
 
@@ -61,11 +61,11 @@ class RodState:
     previous_increments: np.ndarray
     constraint_forces: np.ndarray
     previous_constraint_forces: np.ndarray
-    last_step: float = 0.0
-    previous_step: float = 0.0
+    last_dt: float = 0.0
+    previous_dt: float = 0.0
     earlier_increments: np.ndarray | None = None
     earlier_constraint_forces: np.ndarray | None = None
-    earlier_step: float = 0.0
+    earlier_dt: float = 0.0
 
     ARRAYS = (
         "positions",

@@ -90,7 +90,7 @@ class CosseratState:
         ``f^a`` now and one (sub-)step earlier (force / length).
     shear : ndarray, shape (N-1, 3)
         ``σ`` along the joint frame ``(d1, d2, d3)`` now.
-    last_step, previous_step : float
+    last_dt, previous_dt : float
         Sizes of the last two (sub-)steps (0 before the first).
 
     Notes
@@ -122,8 +122,8 @@ class CosseratState:
     active_force: np.ndarray
     previous_active_force: np.ndarray
     shear: np.ndarray
-    last_step: float = 0.0
-    previous_step: float = 0.0
+    last_dt: float = 0.0
+    previous_dt: float = 0.0
 
     @classmethod
     def at_rest(cls, first_position: np.ndarray, quaternions: np.ndarray, spacing: float,
@@ -239,8 +239,8 @@ class CosseratResidual:
 
         Backward Euler when ``state`` has no previous step, else variable-step BDF2.
         """
-        if state.last_step > 0.0:
-            c = StepCoefficients.bdf2(step, state.last_step)
+        if state.last_dt > 0.0:
+            c = StepCoefficients.bdf2(step, state.last_dt)
             self._older_positions[:] = state.previous_positions
             self._older_sliding[:] = state.previous_sliding
             self._older_force[:] = state.previous_active_force
@@ -443,8 +443,8 @@ class CosseratStepper(HalvingSteps):
 
     def _guess(self, state: CosseratState, c: StepCoefficients) -> np.ndarray:
         r = self.residual
-        if state.last_step > 0.0:
-            rho = c.step / state.last_step
+        if state.last_dt > 0.0:
+            rho = c.step / state.last_dt
             first = state.positions[0] + rho * (state.positions[0] - state.previous_positions[0])
             return r.join(first, rho * state.increments, rho * state.tangent_increments,
                           state.tension + rho * (state.tension - state.previous_tension),
@@ -496,5 +496,5 @@ class CosseratStepper(HalvingSteps):
             active_force=(r.active_force.copy() if r.control is not None
                           else state.active_force.copy()),
             previous_active_force=state.active_force.copy(),
-            shear=g.shear_components.copy(), last_step=step, previous_step=state.last_step,
+            shear=g.shear_components.copy(), last_dt=step, previous_dt=state.last_dt,
         )

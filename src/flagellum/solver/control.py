@@ -39,7 +39,7 @@ from flagellum.state import RodState
 MILNE_BDF2 = 2.0 / 11.0
 
 
-def bdf2_error_constant(step: float, last_step: float, previous_step: float) -> float:
+def bdf2_error_constant(step: float, last_dt: float, previous_dt: float) -> float:
     """Milne constant ``C`` of the variable-step BDF2 with a quadratic predictor.
 
     The step ``h`` follows the steps ``h'`` and ``h''`` (newest first). The
@@ -55,7 +55,7 @@ def bdf2_error_constant(step: float, last_step: float, previous_step: float) -> 
 
     Parameters
     ----------
-    step, last_step, previous_step : float
+    step, last_dt, previous_dt : float
         ``h``, ``h'``, ``h''`` (time), all positive.
 
     Returns
@@ -63,7 +63,7 @@ def bdf2_error_constant(step: float, last_step: float, previous_step: float) -> 
     float
         ``C`` (dimensionless), between 0 and 1.
     """
-    h, h1, h2 = float(step), float(last_step), float(previous_step)
+    h, h1, h2 = float(step), float(last_dt), float(previous_dt)
     rho = h / h1
     c = (1.0 + rho) ** 2 / (6.0 * rho * (1.0 + 2.0 * rho))
     p = (h + h1) * (h + h1 + h2) / (6.0 * h * h)
@@ -203,7 +203,7 @@ class AdaptiveSteps:
         ``min_dt`` (when there is one).
         """
         step = self.dt
-        if state.previous_step <= 0.0 and self.min_dt > 0.0:
+        if state.previous_dt <= 0.0 and self.min_dt > 0.0:
             step = min(step, self.min_dt)
         target = self._frame_time(self.frame + 1)
         remaining = target - state.time
@@ -216,19 +216,19 @@ class AdaptiveSteps:
 
     def error(self, before: RodState, after: RodState) -> float:
         """Estimated local error (length) of the step ``before → after``, or NaN."""
-        if before.last_step <= 0.0 or before.previous_step <= 0.0:
+        if before.last_dt <= 0.0 or before.previous_dt <= 0.0:
             return float("nan")
         h = after.time - before.time
         t0 = 0.0
-        t1 = -before.last_step
-        t2 = t1 - before.previous_step
+        t1 = -before.last_dt
+        t2 = t1 - before.previous_dt
         x = h
         l0 = (x - t1) * (x - t2) / ((t0 - t1) * (t0 - t2))
         l1 = (x - t0) * (x - t2) / ((t1 - t0) * (t1 - t2))
         l2 = (x - t0) * (x - t1) / ((t2 - t0) * (t2 - t1))
         predicted = (l0 * before.positions + l1 * before.previous_positions
                      + l2 * before.earlier_positions)
-        constant = bdf2_error_constant(h, before.last_step, before.previous_step)
+        constant = bdf2_error_constant(h, before.last_dt, before.previous_dt)
         return constant * float(np.max(np.abs(after.positions - predicted)))
 
     def accept(self, before: RodState, after: RodState, report: StepReport) -> bool:

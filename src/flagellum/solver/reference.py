@@ -222,7 +222,7 @@ class ReferenceStepper:
             previous_increments=state.increments.copy(),
             constraint_forces=x[3 + 3 * n:].reshape(n - 1, 3).copy(),
             previous_constraint_forces=state.constraint_forces.copy(),
-            last_step=step,
-            previous_step=state.last_step,
+            last_dt=step,
+            previous_dt=state.last_dt,
         )
         return new, report

@@ -63,14 +63,14 @@ class StepCoefficients:
         return cls(1.0, 0.0, 0.0, 1.0, step)
 
     @classmethod
-    def bdf2(cls, step: float, previous_step: float) -> StepCoefficients:
+    def bdf2(cls, step: float, previous_dt: float) -> StepCoefficients:
         """Variable-step BDF2 of step ``h`` after a step ``h'``."""
-        rho = step / previous_step
+        rho = step / previous_dt
         d = 1.0 + 2.0 * rho
         return cls((1.0 + rho) ** 2 / d, -(rho**2) / d, rho**2 / d, (1.0 + rho) / d, step)
 
     @classmethod
-    def bdf3(cls, step: float, previous_step: float, earlier_step: float) -> StepCoefficients:
+    def bdf3(cls, step: float, previous_dt: float, earlier_dt: float) -> StepCoefficients:
         """Variable-step BDF3 of step ``h`` after steps ``h'`` and (before it) ``h''``.
 
         From the derivative at ``t + h`` of the cubic through the four times
@@ -78,7 +78,7 @@ class StepCoefficients:
         ``ℓ_j`` their Lagrange polynomials, ``β h = 1/ℓ₀'(0)`` and
         ``a_j = −ℓ_j'(0)/ℓ₀'(0)``.
         """
-        taus = (0.0, -step, -step - previous_step, -step - previous_step - earlier_step)
+        taus = (0.0, -step, -step - previous_dt, -step - previous_dt - earlier_dt)
         derivative = []
         for j in range(4):
             if j == 0:
@@ -98,10 +98,10 @@ class StepCoefficients:
 
 
 @functools.lru_cache(maxsize=64)
-def _bdf3_coefficients(step: float, previous_step: float, earlier_step: float
+def _bdf3_coefficients(step: float, previous_dt: float, earlier_dt: float
                        ) -> StepCoefficients:
     """:meth:`StepCoefficients.bdf3`, remembered (a fixed-step run asks for one set)."""
-    return StepCoefficients.bdf3(step, previous_step, earlier_step)
+    return StepCoefficients.bdf3(step, previous_dt, earlier_dt)
 
 
 @numba.njit(cache=True)
@@ -237,7 +237,7 @@ class StepResidual:
         """:meth:`prepare` the step of length ``step`` from ``state`` (a ``RodState``).
 
         Backward Euler when ``state`` has no previous step (the first step of a run),
-        else variable-step BDF2 after ``state.last_step``. With ``order = 3``, the BDF3
+        else variable-step BDF2 after ``state.last_dt``. With ``order = 3``, the BDF3
         once ``state`` has two previous steps, unless the step grows by more than
         :data:`BDF3_MAX_GROWTH` over the last one (the step after halved sub-steps), which
         is taken as BDF2. Returns the coefficients.
@@ -245,10 +245,10 @@ class StepResidual:
         if order not in (2, 3):
             raise ValueError(f"order must be 2 or 3, not {order!r}")
         increments = state.increments
-        if state.last_step > 0.0:
-            if (order == 3 and state.previous_step > 0.0
-                    and step <= BDF3_MAX_GROWTH * state.last_step):
-                coefficients = _bdf3_coefficients(step, state.last_step, state.previous_step)
+        if state.last_dt > 0.0:
+            if (order == 3 and state.previous_dt > 0.0
+                    and step <= BDF3_MAX_GROWTH * state.last_dt):
+                coefficients = _bdf3_coefficients(step, state.last_dt, state.previous_dt)
                 # folded straight into the residual's own history buffers (``prepare``
                 # then copies each onto itself): no arrays allocated a step
                 older, increments = self.older_positions, self.old_increments
@@ -256,7 +256,7 @@ class StepResidual:
                                    state.increments, state.previous_increments,
                                    coefficients.a3 / coefficients.a2, older, increments)
             else:
-                coefficients = StepCoefficients.bdf2(step, state.last_step)
+                coefficients = StepCoefficients.bdf2(step, state.last_dt)
                 older = state.previous_positions
         else:
             coefficients = StepCoefficients.backward_euler(step)

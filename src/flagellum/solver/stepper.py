@@ -336,7 +336,7 @@ class Stepper(HalvingSteps):
         1 + √2); the next scheduled step, twice the last part, is a BDF2 step
         (:data:`~flagellum.solver.residual.BDF3_MAX_GROWTH`) and the BDF3 follows.
         """
-        if self.order != 3 or state.last_step > 0.0:
+        if self.order != 3 or state.last_dt > 0.0:
             return [end_time]
         step = end_time - state.time
         return [state.time + f * step for f in (0.125, 0.25, 0.5)] + [end_time]
@@ -354,15 +354,15 @@ class Stepper(HalvingSteps):
         n = self.rod.segments
         x = np.empty(6 * n)
         lam = state.constraint_forces
-        if state.last_step > 0.0:
-            rho = coefficients.step / state.last_step
+        if state.last_dt > 0.0:
+            rho = coefficients.step / state.last_dt
             r1 = state.positions[0] + rho * (state.positions[0] - state.previous_positions[0])
             if self._equal_steps(state, coefficients.step):
                 u = 3.0 * (state.increments - state.previous_increments) \
                     + state.earlier_increments
                 lam = 3.0 * (lam - state.previous_constraint_forces) \
                     + state.earlier_constraint_forces
-            elif state.previous_step > 0.0:
+            elif state.previous_dt > 0.0:
                 u = rho * (2.0 * state.increments - state.previous_increments)
                 lam = lam + rho * (lam - state.previous_constraint_forces)
             else:
@@ -383,8 +383,8 @@ class Stepper(HalvingSteps):
         if state.earlier_increments is None or state.earlier_constraint_forces is None:
             return False
         tol = EQUAL_STEP_TOLERANCE * step
-        return (abs(state.last_step - step) <= tol and abs(state.previous_step - step) <= tol
-                and abs(state.earlier_step - step) <= tol)
+        return (abs(state.last_dt - step) <= tol and abs(state.previous_dt - step) <= tol
+                and abs(state.earlier_dt - step) <= tol)
 
     def _solve(self, guess: np.ndarray) -> BroydenResult:
         """Broyden on the prepared step: compiled for built-in models, else in Python."""
@@ -439,11 +439,11 @@ class Stepper(HalvingSteps):
             previous_increments=state.increments.copy(),
             constraint_forces=x[3 + 3 * n :].reshape(n - 1, 3).copy(),
             previous_constraint_forces=state.constraint_forces.copy(),
-            last_step=step,
-            previous_step=state.last_step,
+            last_dt=step,
+            previous_dt=state.last_dt,
             earlier_increments=state.previous_increments,
             earlier_constraint_forces=state.previous_constraint_forces,
-            earlier_step=state.previous_step,
+            earlier_dt=state.previous_dt,
         )
         if periodic:
             self.predictor.record(start, self._unknowns(new), step, frame, origin)

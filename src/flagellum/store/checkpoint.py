@@ -4,13 +4,15 @@ The Kirchhoff rod's state (:class:`~flagellum.state.RodState`) is written in the
 of every earlier version (its arrays over dimensions ``n``, ``joint``, ``three``,
 ``four``), with the predictor's third point where the state has it
 (``earlier_increments``, ``earlier_constraint_forces`` and the attribute
-``earlier_step``; a checkpoint without them resumes with the linear predictor for its
-first steps). Another rod model's state is any dataclass with the scalar fields ``time``,
-``step``, ``last_step``, ``previous_step``, the rest arrays whose first axis is the
-segments (N) or the joints (N − 1), and a class attribute ``CHECKPOINT_MODEL`` naming
-it: its checkpoint carries the attribute ``state_model`` (the name) and every array
-field, and is read back only as that class (``read_checkpoint_group(g, state_class)``).
-A group without ``state_model`` is a Kirchhoff rod's, as before.
+``earlier_step``, the state's ``earlier_dt``; a checkpoint without them resumes with the
+linear predictor for its first steps). Another rod model's state is any dataclass with
+the scalar fields ``time``, ``step``, ``last_dt``, ``previous_dt`` (stored as the
+attributes ``last_step`` and ``previous_step``, their names before), the rest arrays
+whose first axis is the segments (N) or the joints (N − 1), and a class attribute
+``CHECKPOINT_MODEL`` naming it: its checkpoint carries the attribute ``state_model``
+(the name) and every array field, and is read back only as that class
+(``read_checkpoint_group(g, state_class)``). A group without ``state_model`` is a
+Kirchhoff rod's, as before.
 """
 
 from __future__ import annotations
@@ -23,8 +25,10 @@ import numpy as np
 from flagellum.state import RodState
 from flagellum.store.errors import RunFileError
 
-#: the scalar fields of every state (attributes of the group)
-_SCALARS = {"time": float, "step": int, "last_step": float, "previous_step": float}
+#: the scalar fields of every state: stored name -> (field, type); the stored names are
+#: those of every earlier version, so that earlier runs resume
+_SCALARS = {"time": ("time", float), "step": ("step", int), "last_step": ("last_dt", float),
+            "previous_step": ("previous_dt", float)}
 #: the attribute naming a rod model's state (absent for the Kirchhoff rod)
 STATE_MODEL_ATTR = "state_model"
 #: names of the component axes of a model state's arrays
@@ -77,10 +81,10 @@ def write_checkpoint_group(f, cp: Checkpoint) -> None:
     s = cp.state
     g.attrs["time"] = float(s.time)
     g.attrs["step"] = int(s.step)
-    g.attrs["last_step"] = float(s.last_step)
-    g.attrs["previous_step"] = float(s.previous_step)
+    g.attrs["last_step"] = float(s.last_dt)
+    g.attrs["previous_step"] = float(s.previous_dt)
     if isinstance(s, RodState):
-        g.attrs["earlier_step"] = float(s.earlier_step)
+        g.attrs["earlier_step"] = float(s.earlier_dt)
     g.attrs["frames"] = int(cp.frames)
     g.attrs["jacobian_stale"] = int(cp.stale)
     g.attrs["unconverged_since_frame"] = int(cp.unconverged_since_frame)
@@ -141,7 +145,8 @@ def _read_predictor(g) -> dict | None:
 
 def _array_fields(state_class: type) -> list[str]:
     """The array fields of a model's state dataclass (all but the scalars)."""
-    return [f.name for f in fields(state_class) if f.name not in _SCALARS]
+    scalar_fields = {field for field, _ in _SCALARS.values()}
+    return [f.name for f in fields(state_class) if f.name not in scalar_fields]
 
 
 def _write_model_state(g, state: Any, n: int) -> None:
@@ -169,7 +174,7 @@ def _write_model_state(g, state: Any, n: int) -> None:
 
 def _read_state(g, state_class: type | None) -> Any:
     """The state of the group ``g``: a :class:`RodState`, or ``state_class``'s."""
-    scalars = {name: kind(g.attrs[name]) for name, kind in _SCALARS.items()}
+    scalars = {field: kind(g.attrs[stored]) for stored, (field, kind) in _SCALARS.items()}
     model = g.attrs.get(STATE_MODEL_ATTR)
     model = None if model is None else str(model)
     wanted = None if state_class in (None, RodState) else \
@@ -186,7 +191,7 @@ def _read_state(g, state_class: type | None) -> Any:
         arrays.update({name: np.array(g[name][:]) for name in RodState.OPTIONAL_ARRAYS
                        if name in g.variables})
         earlier = float(g.attrs["earlier_step"]) if "earlier_step" in g.attrs else 0.0
-        return RodState(**scalars, **arrays, earlier_step=earlier)
+        return RodState(**scalars, **arrays, earlier_dt=earlier)
     return state_class(**scalars, **{name: np.array(g[name][:])
                                      for name in _array_fields(state_class)})
 
