@@ -23,7 +23,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from flagellum.config import ConfigError, SimulationConfig
+from flagellum.config import DEFAULT_SETTLE_TOLERANCE, ConfigError, SimulationConfig
 from flagellum.cosserat.setup import build_cosserat_stepper, clamp_base, cosserat_initial_state
 from flagellum.cosserat.solver import CosseratStepper
 from flagellum.driving import Driving
@@ -37,7 +37,7 @@ from flagellum.solver.control import make_control
 from flagellum.solver.reference import ReferenceStepper
 from flagellum.solver.stepper import Stepper
 from flagellum.state import RodState
-from flagellum.stops import below_wall_limit
+from flagellum.stops import SettleMonitor, below_wall_limit
 from flagellum.store import ExtraVariables, RunFileError, read_frame
 
 __all__ = ["Body", "Problem", "StepperProtocol", "assemble",
@@ -127,6 +127,10 @@ class Problem:
         The external forces (the steric repulsion).
     stepper : StepperProtocol
         The time stepper (``[filament] model``), built on the parts above.
+
+    The time grid (:meth:`time_grid`), the starting state (:meth:`initial_state`) and the
+    settle stop (:meth:`settle_monitor`) are made fresh on each call: they hold the state
+    of one run.
     """
 
     config: SimulationConfig
@@ -144,6 +148,17 @@ class Problem:
     def initial_state(self):
         """The starting state (:func:`initial_state`)."""
         return initial_state(self.config)
+
+    def settle_monitor(self) -> SettleMonitor | None:
+        """A fresh settle stop (``[time] settle_beats``), or None without it; the other stop,
+        the wall's 2a limit, is :func:`flagellum.stops.below_wall_limit` of the rod's
+        radius, checked after every step of a run above a wall."""
+        cfg = self.config
+        beats = cfg.time.settle_beats
+        if beats is None or cfg.beat_period is None:
+            return None
+        tol = cfg.time.settle_tolerance or DEFAULT_SETTLE_TOLERANCE
+        return SettleMonitor(beats, tol * cfg.length, cfg.beat_period, cfg.length)
 
 
 def assemble(cfg: SimulationConfig) -> Problem:

@@ -288,7 +288,7 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         unconverged_since_frame = 0
     retries_since_frame = 0
     status = "running"
-    settle = _settle_monitor(cfg, target if resume else None, writer)
+    settle = _fed(problem.settle_monitor(), target if resume else None, writer)
 
     def _checkpoint() -> Checkpoint:
         inverse, inverse_step, stale = stepper.jacobian_state()
@@ -380,17 +380,12 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
                                     {k: dict(v[2]) for k, v in extras.variables.items()}))
 
 
-def _settle_monitor(cfg: SimulationConfig, resumed: Path | None,
-                    writer: RunWriter) -> SettleMonitor | None:
-    """The settle stop of ``[time] settle_beats`` (None without it), fed the saved frames
-    (those of the run folder ``resumed``, one chunk at a time, else the writer's)."""
-    from flagellum.config import DEFAULT_SETTLE_TOLERANCE
-
-    beats = cfg.time.settle_beats
-    if beats is None or cfg.beat_period is None:
+def _fed(monitor: SettleMonitor | None, resumed: Path | None,
+         writer: RunWriter) -> SettleMonitor | None:
+    """The settle stop fed the saved frames (those of the run folder ``resumed``, one chunk
+    at a time, else the writer's)."""
+    if monitor is None:
         return None
-    tol = cfg.time.settle_tolerance or DEFAULT_SETTLE_TOLERANCE
-    monitor = SettleMonitor(beats, tol * cfg.length, cfg.beat_period, cfg.length)
     for saved in iter_run_chunks(resumed) if resumed is not None else [writer.arrays()]:
         for t, pos in zip(saved["time"], saved["position"], strict=True):
             monitor.add(float(t), pos)
