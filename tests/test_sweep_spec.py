@@ -134,3 +134,38 @@ def test_the_thesis_sweep_files_expand_to_the_thesis_grids():
     paths = load_sweep(EXAMPLES / "fig6.3-viscosity-paths.toml")
     assert len(paths.points()) == 12
     assert len(load_sweep(EXAMPLES / "stability-map.toml").points()) == 98
+
+
+COSSERAT_BASE = """[filament]
+model = "cosserat"
+segments = 12
+radius = 0.04
+spacing = 0.08333333333333333
+shear_stiffness = 1e6
+axoneme_diameter = 0.05
+[fluid]
+model = "rft"
+[axoneme]
+beta = -2.0
+prescribed_force = 4.0
+[time]
+beat_cycles = 0.25
+"""
+
+
+def test_a_sweep_over_the_driving_law_in_either_spelling_has_the_same_points(tmp_path):
+    """``"axoneme.driving"`` (the spelling before ``[driving] law``) still names an axis,
+    and its runs keep the keys they had before ``[driving] law`` existed (the four keys
+    below, as the code of 15a7606 gave them), which are those of the new spelling's axis."""
+    old = load_sweep(sweep_file(tmp_path, 'base = "base.toml"\n[axes]\n"axoneme.driving" = '
+                                '["sliding_control", "prescribed"]\n'
+                                '"axoneme.beta" = [-2.0, -3.0]\n', base=COSSERAT_BASE))
+    (tmp_path / "new").mkdir()
+    new = load_sweep(sweep_file(tmp_path / "new", 'base = "base.toml"\n[axes]\n'
+                                '"driving.law" = ["sliding_control", "travelling_wave"]\n'
+                                '"axoneme.beta" = [-2.0, -3.0]\n', base=COSSERAT_BASE))
+    with pytest.warns(FutureWarning, match=r"\[driving\] law"):
+        old_keys = [p.key for p in old.points()]
+    assert old_keys == [p.key for p in new.points()]
+    assert sorted(old_keys) == ["87faaa4e6ba76205", "8f7f249171ab84df", "9bee13f26bef938e",
+                                "f3d4e81972b60078"]

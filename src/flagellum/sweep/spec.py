@@ -225,10 +225,16 @@ def _dotted(name: Any, where: str) -> tuple[str, str]:
                           f"configuration, with section one of {', '.join(_SECTION_MODELS)}.",
                           where)
     allowed = list(_SECTION_MODELS[section].model_fields)
-    if key not in allowed:
+    if key not in allowed and (section, key) not in _OLD_SPELLINGS:
         raise ConfigError(f"{where}: [{section}] has no key {key!r}; allowed: "
                           f"{', '.join(allowed)}.", where)
     return section, key
+
+
+#: keys a sweep may still name in their old spelling: the configuration moves them (with a
+#: FutureWarning) and the run keys are those of the old spelling (``[axoneme] driving``,
+#: now ``[driving] law``)
+_OLD_SPELLINGS = {("axoneme", "driving")}
 
 
 def _axis(name: Any, spec: Any) -> list[Any]:
