@@ -6,13 +6,13 @@ eigenvalue on a grid of γ̄ (the leading complex one, else the leading real one
 discrete critical γ̄ and ω̄ (bisection where a growing complex pair first appears) and
 the continuum (Camalet–Jülicher) critical values from the discrete guess. Writes JSON.
 
-    python studies/cosserat_onset.py OUT.json [N ...] [clamped] [free]
+    python -m studies.cosserat_onset OUT.json [N ...] [clamped] [free]
 """
 
 from __future__ import annotations
 
+import argparse
 import json
-import sys
 import time
 
 import numpy as np
@@ -90,9 +90,16 @@ def main(out: str, sizes: list[int], bases: tuple[str, ...] = ("clamped", "free"
 
 
 if __name__ == "__main__":
-    words = sys.argv[2:]
-    chosen = tuple(w for w in words if w in ("clamped", "free")) or ("clamped", "free")
-    main(sys.argv[1], [int(a) for a in words if a.isdigit()] or [20], chosen)
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out", help="JSON file to write")
+    parser.add_argument("words", nargs="*", metavar="N|clamped|free",
+                        help="segment counts (default 20) and bases (default both)")
+    args = parser.parse_args()
+    bad = [w for w in args.words if not w.isdigit() and w not in ("clamped", "free")]
+    if bad:
+        parser.error(f"not a segment count or a base (clamped, free): {', '.join(bad)}")
+    chosen = tuple(w for w in args.words if w in ("clamped", "free")) or ("clamped", "free")
+    main(args.out, [int(a) for a in args.words if a.isdigit()] or [20], chosen)
 
 
 def continuation(gamma_bar: float, segments: int = 20, periods: float = 6.0,

@@ -86,3 +86,13 @@ def test_wall_report_of_the_simulate_dataset_is_that_of_its_run_file(tmp_path):
     from_file = wall_report(tmp_path / "w.nc", window_beats=3)
     assert _without_source(from_memory) == _without_source(from_file)
     assert len(from_memory["windows"]) == 2 and from_file["source"] == str(tmp_path / "w.nc")
+
+
+def test_a_data_array_of_centrelines_is_still_an_array(free_run):
+    """A DataArray (which has a to_dataset method) is read as the array it holds, with its
+    frame rate, not taken for a track."""
+    in_memory = free_run[0]
+    rate = 1.0 / float(np.diff(in_memory.time.values)[0])
+    plain = beat_report(in_memory.position.values, frame_rate=rate).to_dict()
+    for array in (in_memory.position, in_memory.position.rename(None)):
+        assert beat_report(array, frame_rate=rate).to_dict() == plain

@@ -85,7 +85,57 @@ def test_plugins_named_by_the_environment_are_imported_once(tmp_path):
     broken = _python("from flagellum.registry import HYDRODYNAMICS; HYDRODYNAMICS.names()",
                      "no_such_plugin_module")
     assert broken.returncode != 0
-    assert "plug-in 'no_such_plugin_module' ($FLAGELLUM_PLUGINS)" in broken.stderr
+    assert "plug-in 'no_such_plugin_module' ($FLAGELLUM_PLUGINS) failed" in broken.stderr
+
+
+def test_a_failing_plugin_fails_every_lookup_and_the_command_says_so(tmp_path):
+    """A plug-in that raises is a ConfigError naming it, at the first lookup that needs the
+    plug-ins and at every later one (no lookup goes on without it); the command line
+    exits 2 (bad input). (A run of built-in parts never imports the plug-ins.)"""
+    (tmp_path / "raising_plugin.py").write_text("raise RuntimeError('half-installed')\n")
+    (tmp_path / "later_plugin.py").write_text("print('later imported')\n")
+    code = (f"import sys; sys.path.insert(0, {str(tmp_path)!r})\n"
+            "from flagellum.config import ConfigError\n"
+            "from flagellum.registry import HYDRODYNAMICS\n"
+            "for _ in range(2):\n"
+            "    try:\n"
+            "        HYDRODYNAMICS.names()\n"
+            "    except ConfigError as exc:\n"
+            "        print('refused:', exc)\n")
+    done = _python(code, "raising_plugin,later_plugin")
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert len(lines) == 2 and all("plug-in 'raising_plugin'" in line and
+                                   "RuntimeError: half-installed" in line for line in lines)
+    env = {**os.environ, "FLAGELLUM_PLUGINS": "raising_plugin",
+           "PYTHONPATH": os.pathsep.join([str(tmp_path), os.environ.get("PYTHONPATH", "")])}
+    (tmp_path / "run.toml").write_text('[fluid]\nmodel = "from_the_plugin"\n')
+    cli = subprocess.run([sys.executable, "-m", "flagellum", "simulate", "run.toml", "-o",
+                          str(tmp_path / "run.nc"), "-q"], env=env, capture_output=True,
+                         text=True, timeout=120, cwd=tmp_path)
+    assert cli.returncode == 2, cli.stderr
+    assert "raising_plugin" in cli.stderr and not (tmp_path / "run.nc").exists()
+
+
+def test_threads_wait_for_the_plugins_being_imported(tmp_path):
+    """A second thread asking for a plug-in's name while another imports it waits for it
+    instead of finding it missing."""
+    (tmp_path / "slow_plugin.py").write_text(
+        "import time\n"
+        "from flagellum.registry import HYDRODYNAMICS\n"
+        "time.sleep(1.0)\n"
+        "HYDRODYNAMICS.register('slow_rft', 'flagellum.hydro.models:rft_from_config')\n")
+    code = (f"import sys, threading; sys.path.insert(0, {str(tmp_path)!r})\n"
+            "from flagellum.registry import HYDRODYNAMICS\n"
+            "found = {}\n"
+            "def ask(i):\n"
+            "    found[i] = 'slow_rft' in HYDRODYNAMICS\n"
+            "threads = [threading.Thread(target=ask, args=(i,)) for i in range(3)]\n"
+            "[t.start() for t in threads]; [t.join() for t in threads]\n"
+            "print(sorted(found.values()))\n")
+    done = _python(code, "slow_plugin")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[True, True, True]"
 
 
 def test_a_failing_measure_is_named():
@@ -120,9 +170,9 @@ def test_a_run_of_built_in_parts_never_scans_for_plugins():
             "from flagellum import SimulationConfig\n"
             "from flagellum.problem import assemble\n"
             "assemble(SimulationConfig(filament={'segments': 10}, fluid={'model': 'rft'}))\n"
-            "print(r._plugins_loaded)\n"
+            "print(r._plugins['done'])\n"
             "r.HYDRODYNAMICS.names()\n"
-            "print(r._plugins_loaded)\n")
+            "print(r._plugins['done'])\n")
     done = _python(code, "")
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["False", "True"]

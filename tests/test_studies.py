@@ -23,7 +23,7 @@ def _python(*args: str) -> subprocess.CompletedProcess:
 
 
 @pytest.mark.parametrize("name", [*MOVED, "stability.seeded_growth", "accumulation",
-                                  "self_regulated", "wall_runs"])
+                                  "self_regulated", "wall_runs", "cosserat_onset"])
 def test_every_study_runs_as_a_module_of_the_studies_package(name):
     done = _python("-m", f"studies.{name}", "--help")
     assert done.returncode == 0, done.stderr

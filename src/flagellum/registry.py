@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import importlib
 import os
+import threading
 from collections.abc import Callable, Iterator
 from typing import Any
 
@@ -54,12 +55,19 @@ __all__ = ["DRIVING_LAWS", "HYDRODYNAMICS", "PLUGINS_VARIABLE", "ROD_MODELS", "R
 PLUGINS_VARIABLE = "FLAGELLUM_PLUGINS"
 #: the entry-point group of plug-in modules
 PLUGINS_GROUP = "flagellum.plugins"
-_plugins_loaded = False
+_plugins = {"done": False, "loading": False, "error": None}
+#: held while the plug-ins are imported: another thread waits for them, the importing
+#: thread (a plug-in that asks a registry for a name) goes on
+_plugins_lock = threading.RLock()
 
 
 def load_plugins() -> tuple[str, ...]:
     """Import the plug-in modules (entry points ``flagellum.plugins`` and
     ``$FLAGELLUM_PLUGINS``), once per process.
+
+    A plug-in named twice is imported (and its function called) once. Other threads
+    asking for a name meanwhile wait until every plug-in is in; a plug-in that asks a
+    registry for a name while it is imported gets the names registered so far.
 
     Returns
     -------
@@ -68,29 +76,51 @@ def load_plugins() -> tuple[str, ...]:
 
     Raises
     ------
-    ImportError
-        Naming the plug-in that could not be imported, and where it was named.
+    flagellum.config.ConfigError
+        Naming the plug-in that failed (could not be imported, or raised), and where it
+        was named; raised again by every later call, so that no lookup goes on without it.
     """
-    global _plugins_loaded
-    if _plugins_loaded:
-        return ()
-    _plugins_loaded = True  # a plug-in that asks a registry for a name must not recurse
+    with _plugins_lock:
+        if _plugins["loading"]:
+            return ()
+        if _plugins["done"]:
+            if _plugins["error"] is not None:
+                raise _plugins["error"]
+            return ()
+        _plugins["loading"] = True
+        try:
+            return _import_plugins()
+        except Exception as exc:
+            _plugins["error"] = exc
+            raise
+        finally:
+            _plugins["loading"] = False
+            _plugins["done"] = True
+
+
+def _import_plugins() -> tuple[str, ...]:
     from importlib.metadata import entry_points
+
+    from flagellum.config.errors import ConfigError
 
     named = [(ep.value, f"entry point {ep.name!r} of group {PLUGINS_GROUP!r}")
              for ep in entry_points(group=PLUGINS_GROUP)]
     named += [(m.strip(), f"${PLUGINS_VARIABLE}")
               for m in os.environ.get(PLUGINS_VARIABLE, "").split(",") if m.strip()]
-    loaded = []
+    loaded: list[str] = []
+    seen: set[str] = set()
     for value, where in named:
+        if value in seen:
+            continue
+        seen.add(value)
         module, _, attribute = value.partition(":")
         try:
             imported = importlib.import_module(module)
-        except ImportError as exc:
-            raise ImportError(f"the flagellum plug-in {value!r} ({where}) could not be "
-                              f"imported: {exc}") from exc
-        if attribute:  # "module:function": a function that registers the parts
-            getattr(imported, attribute)()
+            if attribute:  # "module:function": a function that registers the parts
+                getattr(imported, attribute)()
+        except Exception as exc:
+            raise ConfigError(f"the flagellum plug-in {value!r} ({where}) failed: "
+                              f"{type(exc).__name__}: {exc}", where) from exc
         loaded.append(module)
     return tuple(loaded)
 

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import os
 import signal
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -147,7 +148,9 @@ def _stored_config(text: str) -> tuple[SimulationConfig, bool]:
     before = "order" not in data.get("time", {})
     if before:
         data.setdefault("time", {})["order"] = 2
-    return config_from_dict(data), before
+    with warnings.catch_warnings():  # a stored old spelling is the file's, not the user's
+        warnings.simplefilter("ignore", FutureWarning)
+        return config_from_dict(data), before
 
 
 def _same_physics(stored: SimulationConfig, given: SimulationConfig) -> list[str]:

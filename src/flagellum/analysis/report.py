@@ -88,6 +88,13 @@ def _is_dataset(source: Any) -> bool:
     return type(source).__name__ == "Dataset" and hasattr(source, "data_vars")
 
 
+def _is_track_result(source: Any) -> bool:
+    """Whether ``source`` is a :class:`flagellum.imaging.TrackResult` (by its kind: the
+    analysis does not import the imaging, which builds on it)."""
+    return any(c.__name__ == "TrackResult" and c.__module__ == "flagellum.imaging.track"
+               for c in type(source).__mro__)
+
+
 def load(source: Any, frame_rate: float | None = None) -> Trajectory:
     """A :class:`Trajectory` from a path, a Dataset, a Trajectory, or an array (with
     ``frame_rate``).
@@ -97,8 +104,8 @@ def load(source: Any, frame_rate: float | None = None) -> Trajectory:
     source : str, path-like, xarray.Dataset, Trajectory, TrackResult or array_like (T, P, D)
         A run folder or trajectory file; the Dataset that :func:`flagellum.simulate`
         returns or :func:`flagellum.store.open_run` opens; a Trajectory; a
-        :class:`flagellum.imaging.TrackResult` (anything with ``to_dataset()`` giving
-        such a Dataset); or centrelines.
+        :class:`flagellum.imaging.TrackResult`; or centrelines (a NumPy array or an
+        ``xarray.DataArray``, with ``frame_rate``).
     frame_rate : float, optional
         Frames per time unit, required for a plain array.
     """
@@ -108,8 +115,8 @@ def load(source: Any, frame_rate: float | None = None) -> Trajectory:
         return read_trajectory(source)
     if _is_dataset(source):
         return from_dataset(source)
-    if hasattr(source, "to_dataset") and not isinstance(source, BeatReport):
-        return from_dataset(source.to_dataset())  # a TrackResult of flagellum.imaging
+    if _is_track_result(source):
+        return from_dataset(source.to_dataset())
     if frame_rate is None:
         raise TrajectoryError("a plain array of centrelines needs a frame_rate (or give a "
                               "run folder, a trajectory file, a Trajectory or the Dataset "

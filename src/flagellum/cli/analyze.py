@@ -53,6 +53,7 @@ N_POD_COLUMNS = 3
 def _guard(fn: Callable[[], Any], output: Path | None = None) -> Any:
     """Run ``fn``; bad input exits 2, write errors 4, an interrupt 130, a bug 1."""
     from flagellum.analysis.trajectory import TrajectoryError
+    from flagellum.config import ConfigError
 
     try:
         with terminate_as_interrupt():
@@ -64,6 +65,8 @@ def _guard(fn: Callable[[], Any], output: Path | None = None) -> Any:
         interrupted(kept)
     except TrajectoryError as exc:
         fail(f"cannot analyse this input: {exc}", code=EXIT_BAD_INPUT)
+    except ConfigError as exc:  # a plug-in that failed (flagellum.registry.load_plugins)
+        fail(str(exc), code=EXIT_BAD_INPUT)
     except OSError as exc:
         if os.environ.get("FLAGELLUM_DEBUG"):
             raise

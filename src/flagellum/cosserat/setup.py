@@ -38,8 +38,9 @@ def build_cosserat_stepper(cfg: SimulationConfig, rod: RodParameters, hydrodynam
                            driving, forces=None) -> CosseratStepper:
     """The Cosserat stepper with the configuration's solver settings.
 
-    ``driving`` (the ``[driving]`` travelling wave) acts only with ``[axoneme] driving =
-    "prescribed"``; with ``"sliding_control"`` the motors of ``[axoneme]`` drive the rod.
+    ``driving`` (the ``[driving]`` travelling wave) acts only with ``[driving] law =
+    "travelling_wave"``; with ``"sliding_control"`` the motors of ``[axoneme]`` drive the
+    rod.
     ``forces``: the external forces (:mod:`flagellum.forces`; default the steric
     repulsion of ``rod``).
     """
