@@ -220,9 +220,8 @@ def build_hydrodynamics(cfg: SimulationConfig) -> Hydrodynamics:
 def build_stepper(cfg: SimulationConfig) -> StepperProtocol:
     """The stepper of a configuration: its ``[filament] model``'s factory
     (:data:`flagellum.registry.ROD_MODELS`) given the hydrodynamics, the driving and the
-    external forces."""
-    return ROD_MODELS.build(cfg.filament.model, cfg, build_hydrodynamics(cfg),
-                            build_driving(cfg), build_forces(cfg))
+    external forces (the stepper of :func:`assemble`)."""
+    return assemble(cfg).stepper
 
 
 def kirchhoff_stepper(cfg: SimulationConfig, hydrodynamics: Hydrodynamics,

@@ -36,7 +36,6 @@ from flagellum.blas_threads import one_blas_thread
 from flagellum.config import SimulationConfig
 from flagellum.problem import assemble
 from flagellum.solver.stepper import StepFailure
-from flagellum.state import RodState
 from flagellum.stops import SettleMonitor, below_wall_limit
 from flagellum.store import (
     Checkpoint,
@@ -249,8 +248,7 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         if not target.exists():
             raise ResumeError(f"cannot resume: {target} does not exist")
         try:
-            checkpoint, stored = read_checkpoint(
-                target, None if rod.state_type is RodState else rod.state_type)
+            checkpoint, stored = read_checkpoint(target, rod.state_type)
         except RunFileError as exc:
             old = ""
             if cfg.filament.model == "cosserat" and "no checkpoint group" in str(exc):

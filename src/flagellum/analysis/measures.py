@@ -20,7 +20,6 @@ keys. Measures from outside the package reach the command line as plug-ins
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -40,19 +39,20 @@ class MeasureError(RuntimeError):
     """A registered measure that failed, or returned something that is not a number."""
 
 
-def _plain(name: str, value: Any) -> Any:
-    if value is None or isinstance(value, (bool, np.bool_)):
-        return None if value is None else bool(value)
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        return float(value) if math.isfinite(value) else None
-    if isinstance(value, np.ndarray):
-        return _plain(name, value.tolist())
-    if isinstance(value, (list, tuple)):
-        return [_plain(name, v) for v in value]
-    if isinstance(value, dict):
-        return {str(k): _plain(name, v) for k, v in value.items()}
+_NUMBER = (bool, int, float, np.bool_, np.integer, np.floating)
+
+
+def _check_numbers(name: str, value: Any) -> None:
+    """Refuse a measure's value that is not a number, None, or a list, tuple, array or
+    dict of them (:meth:`BeatReport.to_dict` makes them JSON-able)."""
+    if value is None or isinstance(value, _NUMBER):
+        return
+    if isinstance(value, np.ndarray) and value.dtype.kind in "biuf":
+        return
+    if isinstance(value, (list, tuple, dict)):
+        for v in (value.values() if isinstance(value, dict) else value):
+            _check_numbers(name, v)
+        return
     raise MeasureError(f"analysis measure {name!r} returned a {type(value).__name__}; a "
                        "measure returns a number, a list or dict of numbers, or None.")
 
@@ -67,7 +67,8 @@ def measure_values(report: BeatReport) -> dict[str, Any]:
     Returns
     -------
     dict
-        ``name -> value`` (JSON-able; non-finite numbers are None).
+        ``name -> value``, as the measures returned them (numbers, None, or lists, arrays
+        and dicts of them).
 
     Raises
     ------
@@ -81,5 +82,6 @@ def measure_values(report: BeatReport) -> dict[str, Any]:
         except Exception as exc:
             raise MeasureError(f"analysis measure {name!r} failed: "
                                f"{type(exc).__name__}: {exc}") from exc
-        values[name] = _plain(name, value)
+        _check_numbers(name, value)
+        values[name] = value
     return values
