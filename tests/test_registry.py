@@ -164,8 +164,8 @@ def test_a_failing_measure_is_named():
 
 
 def test_a_run_of_built_in_parts_never_scans_for_plugins():
-    """The scan of the installed distributions (about 70 ms) happens only when a name is
-    missing or the list is asked for, so a run's start-up does not pay it."""
+    """The plug-ins are scanned for and imported only when a name is missing or the list
+    is asked for, so a run of built-in parts does not import them."""
     code = ("import flagellum.registry as r\n"
             "from flagellum import SimulationConfig\n"
             "from flagellum.problem import assemble\n"

@@ -36,8 +36,8 @@ group ``flagellum.plugins`` of an installed distribution (``[project.entry-point
 "flagellum.plugins"] my_parts = "my_package.parts"`` in its ``pyproject.toml``) or by the
 environment variable ``FLAGELLUM_PLUGINS`` (module names separated by commas). They are
 imported once, the first time a registry is asked for a name it does not hold or for
-the list of its names (so that a run of built-in parts never scans the installed
-distributions, which costs about 70 ms).
+the list of its names (so that a run of built-in parts neither scans the installed
+distributions, about 3 ms, nor imports a plug-in it does not use).
 """
 
 from __future__ import annotations
