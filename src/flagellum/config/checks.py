@@ -130,21 +130,19 @@ class Registered(Check):
     registry: Any
 
     def __call__(self, key: str, value: Any, annotation: Any) -> str:
-        if isinstance(value, str) and value in self.registry:
+        if isinstance(value, str) and value in self.registry:  # plug-ins loaded on a miss
             return value
         options = list(self.registry.names())
         allowed = ", ".join(f'"{o}"' for o in options)
         if not isinstance(value, str):
             raise refuse(key, value, f"must be a string, one of {allowed}; got "
                                      f"{type_name(value)}")
-        if value not in self.registry:
-            guess = suggest(value, options)
-            hint = f'; did you mean "{guess}"?' if guess else "."
-            raise ConfigError(f"{key} = {fmt(value)} is not a registered "
-                              f"{self.registry.what}{hint} Allowed values: {allowed} (a "
-                              "part from outside the package is loaded as a plug-in: "
-                              "$FLAGELLUM_PLUGINS, docs/extending.md).", key)
-        return value
+        guess = suggest(value, options)
+        hint = f'; did you mean "{guess}"?' if guess else "."
+        raise ConfigError(f"{key} = {fmt(value)} is not a registered "
+                          f"{self.registry.what}{hint} Allowed values: {allowed} (a "
+                          "part from outside the package is loaded as a plug-in: "
+                          "$FLAGELLUM_PLUGINS, docs/extending.md).", key)
 
 
 @dataclass(frozen=True)
