@@ -27,7 +27,7 @@ from flagellum.cli._output import (
     terminate_as_interrupt,
     write_failed,
 )
-from flagellum.store.atomic import replaced_atomically, temporary_name
+from flagellum.store.atomic import PARTIAL_PREFIX, replaced_atomically, temporary_name
 
 SKIP_HELP = "Beat cycles discarded at the start (transient) before analysing."
 DRIVE_HELP = (
@@ -95,7 +95,7 @@ def _is_write_error(exc: OSError, output: Path) -> bool:
         return True
     name = str(name)
     out = Path(output)
-    return name.startswith(str(out.parent / ".partial-")) or Path(name) == out or \
+    return name.startswith(str(out.parent / PARTIAL_PREFIX)) or Path(name) == out or \
         str(out) in name
 
 
