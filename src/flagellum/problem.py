@@ -23,7 +23,12 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from flagellum.config import DEFAULT_SETTLE_TOLERANCE, ConfigError, SimulationConfig
+from flagellum.config import (
+    DEFAULT_PERIODIC_TOLERANCE,
+    DEFAULT_SETTLE_TOLERANCE,
+    ConfigError,
+    SimulationConfig,
+)
 from flagellum.cosserat.setup import build_cosserat_stepper, clamp_base, cosserat_initial_state
 from flagellum.cosserat.solver import CosseratStepper
 from flagellum.driving import Driving
@@ -37,7 +42,7 @@ from flagellum.solver.control import make_control
 from flagellum.solver.reference import ReferenceStepper
 from flagellum.solver.stepper import Stepper
 from flagellum.state import RodState
-from flagellum.stops import SettleMonitor, below_wall_limit
+from flagellum.stops import PeriodicMonitor, SettleMonitor, below_wall_limit
 from flagellum.store import ExtraVariables, RunFileError, read_frame
 
 __all__ = ["Body", "Problem", "StepperProtocol", "assemble",
@@ -75,6 +80,14 @@ class StepperProtocol(Protocol):
 
     def restore_predictor(self, saved: Any) -> None:
         """Take back what :meth:`predictor_state` gave (on ``--resume``)."""
+        ...
+
+    def halving_state(self) -> dict | None:
+        """What the checkpoint keeps of the remembered halving depth (None: none)."""
+        ...
+
+    def restore_halving(self, saved: dict | None) -> None:
+        """Take back what :meth:`halving_state` gave (on ``--resume``)."""
         ...
 
 
@@ -174,6 +187,16 @@ class Problem:
             return None
         tol = cfg.time.settle_tolerance or DEFAULT_SETTLE_TOLERANCE
         return SettleMonitor(beats, tol * cfg.length, cfg.beat_period, cfg.length)
+
+    def periodic_monitor(self) -> PeriodicMonitor | None:
+        """A fresh periodic stop (``[time] periodic_beats``), or None without it."""
+        cfg = self.config
+        beats = cfg.time.periodic_beats
+        if beats is None or cfg.beat_period is None or cfg.output.per_beat is None:
+            return None
+        tol = cfg.time.periodic_tolerance or DEFAULT_PERIODIC_TOLERANCE
+        return PeriodicMonitor(beats, tol * cfg.length, cfg.beat_period,
+                               int(cfg.output.per_beat), cfg.length)
 
 
 def assemble(cfg: SimulationConfig) -> Problem:

@@ -36,7 +36,12 @@ from flagellum.blas_threads import one_blas_thread
 from flagellum.config import SimulationConfig
 from flagellum.problem import assemble
 from flagellum.solver.stepper import StepFailure
-from flagellum.stops import SettleMonitor, below_wall_limit, head_below_wall_limit
+from flagellum.stops import (
+    PeriodicMonitor,
+    SettleMonitor,
+    below_wall_limit,
+    head_below_wall_limit,
+)
 from flagellum.store import (
     Checkpoint,
     RunFileError,
@@ -298,6 +303,7 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
         state = checkpoint.state
         stepper.restore_jacobian(checkpoint.inverse, checkpoint.inverse_step, checkpoint.stale)
         stepper.restore_predictor(checkpoint.predictor)
+        stepper.restore_halving(checkpoint.halving)
         control.restore(checkpoint.control)
         unconverged_since_frame = checkpoint.unconverged_since_frame
         if run_source(target).is_file() and control.finished(state) and \
@@ -322,13 +328,15 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
     retries_since_frame = 0
     status = "running"
     settle = _fed(problem.settle_monitor(), writer.path if resume else None, writer)
+    periodic = _fed(problem.periodic_monitor(), writer.path if resume else None, writer)
 
     def _checkpoint() -> Checkpoint:
         inverse, inverse_step, stale = stepper.jacobian_state()
         return Checkpoint(state=state, inverse=inverse, inverse_step=inverse_step, stale=stale,
                           frames=writer.frames, control=control.state(),
                           unconverged_since_frame=unconverged_since_frame,
-                          predictor=stepper.predictor_state())
+                          predictor=stepper.predictor_state(),
+                          halving=stepper.halving_state())
 
     # A SIGINT/SIGTERM is only noted here; the stepping loop looks for it between steps
     # and stops there (``_Interrupt``, caught below), so a signal never lands inside an
@@ -375,10 +383,16 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
                 if to_file and writer.due():
                     writer.commit(_checkpoint(), status)
                 if settle is not None:
-                    settle.add(state.time, state.positions)
+                    settle.add(state.time, state.positions, state.quaternions)
                     settled = settle.settled(state.time)
                     if settled is not None:
                         status = settled
+                        break
+                if periodic is not None:
+                    periodic.add(state.time, state.positions, state.quaternions)
+                    repeated = periodic.periodic(state.time)
+                    if repeated is not None:
+                        status = repeated
                         break
             if progress is not None:
                 progress(control.fraction(state), state.time, state.step)
@@ -424,15 +438,16 @@ def _run(cfg, path, *, resume, progress, commit_interval) -> RunResult:
                                     {k: dict(v[2]) for k, v in extras.variables.items()}))
 
 
-def _fed(monitor: SettleMonitor | None, resumed: Path | None,
-         writer: RunWriter) -> SettleMonitor | None:
-    """The settle stop fed the saved frames (those of the resumed run folder ``resumed``,
-    one chunk at a time, else the writer's)."""
+def _fed(monitor: SettleMonitor | PeriodicMonitor | None, resumed: Path | None,
+         writer: RunWriter) -> SettleMonitor | PeriodicMonitor | None:
+    """A stop fed the saved frames (those of the resumed run folder ``resumed``, one chunk
+    at a time, else the writer's)."""
     if monitor is None:
         return None
     for saved in iter_run_chunks(resumed) if resumed is not None else [writer.arrays()]:
-        for t, pos in zip(saved["time"], saved["position"], strict=True):
-            monitor.add(float(t), pos)
+        for t, pos, quat in zip(saved["time"], saved["position"], saved["quaternion"],
+                                strict=True):
+            monitor.add(float(t), pos, quat)
     return monitor
 
 

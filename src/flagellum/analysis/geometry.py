@@ -40,6 +40,7 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 from scipy.interpolate import BSpline, make_splprep
 from scipy.stats import chi2
@@ -583,35 +584,49 @@ def beat_plane(
     _, sv, vt = np.linalg.svd(xc, full_matrices=False)
     sigma = sv / np.sqrt(n)  # principal_extents, from the same decomposition
     cov = np.einsum("tni,tnj->tij", xc, xc) / n
-    axes = np.empty((t_count, 3, 3))
     degenerate = sigma[:, 2] > degenerate_ratio * np.maximum(sigma[:, 1], 1e-300)
-    e1_prev = None
-    n_prev = None
+    e1, nrm = vt[0, 0].copy(), vt[0, 2].copy()
+    if np.dot(x[0, -1] - x[0, 0], e1) < 0:
+        e1 = -e1
+    if nrm[np.argmax(np.abs(nrm))] < 0:
+        nrm = -nrm
+    axes = _follow_plane(np.ascontiguousarray(cov), np.ascontiguousarray(sigma[:, 1]),
+                         e1, nrm, float(inertia))
+    return BeatPlane(centroid, axes, sigma, degenerate)
+
+
+@numba.njit(cache=True)
+def _follow_plane(cov: np.ndarray, sigma2: np.ndarray, e1: np.ndarray, nrm: np.ndarray,
+                  inertia: float) -> np.ndarray:  # pragma: no cover - compiled
+    """The axes ``(e1, e2, n)`` of every frame's plane, followed from the first frame's
+    ``e1`` and ``nrm`` (:func:`beat_plane`); shape (T, 3, 3)."""
+    t_count = cov.shape[0]
+    axes = np.empty((t_count, 3, 3))
+    e1_prev, n_prev = e1.copy(), nrm.copy()
     for i in range(t_count):
-        if n_prev is None:
-            e1, nrm = vt[i, 0].copy(), vt[i, 2].copy()
-            if np.dot(x[i, -1] - x[i, 0], e1) < 0:
-                e1 = -e1
-            if nrm[np.argmax(np.abs(nrm))] < 0:
-                nrm = -nrm
+        if i == 0:
+            e1, nrm = e1_prev.copy(), n_prev.copy()
         else:
-            mu = inertia * sigma[i, 1] ** 2
+            mu = inertia * sigma2[i] ** 2
             _, vec = np.linalg.eigh(cov[i] - mu * np.outer(n_prev, n_prev))
-            nrm = vec[:, 0]
+            nrm = vec[:, 0].copy()
             if np.dot(nrm, n_prev) < 0:
                 nrm = -nrm
             proj = np.eye(3) - np.outer(nrm, nrm)
             m1 = proj @ (cov[i] + mu * np.outer(e1_prev, e1_prev)) @ proj
             _, vec = np.linalg.eigh(m1)
-            e1 = vec[:, 2]
+            e1 = vec[:, 2].copy()
             if np.dot(e1, e1_prev) < 0:
                 e1 = -e1
         e1 = e1 - np.dot(e1, nrm) * nrm
-        e1 /= np.linalg.norm(e1)
-        e2 = np.cross(nrm, e1)
-        axes[i] = (e1, e2, nrm)
+        e1 = e1 / np.sqrt(np.dot(e1, e1))
+        e2 = np.array([nrm[1] * e1[2] - nrm[2] * e1[1], nrm[2] * e1[0] - nrm[0] * e1[2],
+                       nrm[0] * e1[1] - nrm[1] * e1[0]])
+        axes[i, 0] = e1
+        axes[i, 1] = e2
+        axes[i, 2] = nrm
         e1_prev, n_prev = e1, nrm
-    return BeatPlane(centroid, axes, sigma, degenerate)
+    return axes
 
 
 def projected_curvature(cl: Centreline, normal: np.ndarray) -> np.ndarray:

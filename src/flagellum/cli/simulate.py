@@ -122,7 +122,8 @@ def simulate(
         interrupted(f"every saved step is in {kept}; continue with --resume", how=str(exc))
     except OSError as exc:  # the disk filled up, the folder went away...
         write_failed(output, exc)
-    settled = stop_reason(result.status) == "settled"  # the optional settle stop: as asked
+    # the optional settle and periodic stops: the run ended as asked
+    settled = stop_reason(result.status) in ("settled", "periodic")
     if not result.completed and not settled:  # wall contact, or no convergence: status says why
         fail(f"the run ended early: {result.status}. The {result.frames} frames computed are "
              f"in {output} (its status attribute says why).", code=EXIT_EARLY_STOP)

@@ -35,12 +35,21 @@ def sweep(
     as_json: Annotated[bool, typer.Option(
         "--json", help="Print the outcome (counts, table path) as JSON on stdout.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No progress display.")] = False,
+    full_run: Annotated[str | None, typer.Option(
+        "--full-run", help="Simulate the whole run of the point with this run key (the "
+                           "table's 'key' column) again, into --output, instead of the "
+                           "sweep: what keep = \"analysed\" or \"record\" did not keep, "
+                           "bitwise the same.")] = None,
+    output: Annotated[Path | None, typer.Option(
+        "--output", "-o", help="The run file of --full-run (RUN.nc).")] = None,
 ) -> None:
     """Run a phase map or parameter walk: one run per point, one table (CATALOGUE/runs.csv).
 
     Finished runs are skipped, interrupted ones resumed, failed ones recorded with their
     reason. Exit codes: 0 every point done or failed (see the table), 2 bad sweep file or
     options, 4 catalogue not writable, 130 interrupted (run the same command to go on).
+    With --full-run KEY -o RUN.nc: the point's whole run only (exit 0, or 3 if it ended
+    early as in the sweep).
     """
     from flagellum.config import ConfigError
     from flagellum.sweep import CatalogueError, load_sweep, run_sweep
@@ -57,6 +66,12 @@ def sweep(
         import dataclasses
 
         spec = dataclasses.replace(spec, catalogue=catalogue.resolve())
+    if (full_run is None) != (output is None):
+        fail("--full-run KEY and --output RUN.nc go together: the point's whole run is "
+             "written to RUN.nc", code=2)
+    if full_run is not None:
+        _full_run(spec, full_run, output, quiet)
+        return
     if dry_run:
         points = spec.points()
         todo = plan(spec, points) if spec.catalogue.exists() else points
@@ -90,3 +105,33 @@ def sweep(
                        err=True)
         typer.echo(f"{c['done']} done, {c['failed']} failed of {len(result.rows)} points "
                    f"({result.executed} run now); table {result.table}", err=True)
+
+
+def _full_run(spec, key: str, output: Path, quiet: bool) -> None:
+    """Simulate the whole run of the sweep point with run key ``key`` into ``output``."""
+    from flagellum.blas_threads import one_blas_thread
+    from flagellum.cli._errors import EXIT_EARLY_STOP
+    from flagellum.simulation import OutputExistsError, run
+    from flagellum.stops import stop_reason
+
+    points = [p for p in spec.points() if p.key == key]
+    if not points:
+        fail(f"no point of {spec.source} has the run key {key!r}; the keys are the 'key' "
+             f"column of {spec.catalogue / 'runs.csv'}", code=2)
+    point = points[0]
+    if point.config is None:
+        fail(f"the point {key} has an invalid setting: {point.error}", code=2)
+    if spec.stability is not None:
+        fail("--full-run: a [stability] sweep simulates nothing; there is no run to make",
+             code=2)
+    one_blas_thread()  # as the sweep's workers: the same bits
+    try:
+        result = run(point.config, output)
+    except OutputExistsError as exc:
+        fail(str(exc), code=2)
+    if not result.completed and stop_reason(result.status) not in ("settled", "periodic"):
+        fail(f"the run ended early: {result.status} ({result.frames} frames in {output})",
+             code=EXIT_EARLY_STOP)
+    if not quiet:
+        typer.echo(f"{result.status}: {result.frames} frames written to {output.resolve()}",
+                   err=True)

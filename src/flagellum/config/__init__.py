@@ -28,6 +28,7 @@ from flagellum.config.simulation_config import (
     DEFAULT_BEAT_CYCLES,
     DEFAULT_DT,
     DEFAULT_ORDER,
+    DEFAULT_PERIODIC_TOLERANCE,
     DEFAULT_SETTLE_TOLERANCE,
     DEFAULT_STEPS_PER_BEAT,
     DEFAULT_STEPS_PER_BEAT_BDF2,
@@ -37,6 +38,7 @@ from flagellum.config.simulation_config import (
 __all__ = [
     "DEFAULT_BEAT_CYCLES",
     "DEFAULT_DT",
+    "DEFAULT_PERIODIC_TOLERANCE",
     "DEFAULT_SETTLE_TOLERANCE",
     "DEFAULT_ORDER",
     "DEFAULT_STEPS_PER_BEAT",

@@ -399,6 +399,9 @@ class TimeConfig(Section):
     settle_beats: Annotated[int | None, Integer(
         2, "complete beats the height must stay steady over")] = None
     settle_tolerance: Annotated[float | None, Real(what="filament lengths")] = None
+    periodic_beats: Annotated[int | None, Integer(
+        2, "complete beats the shape must repeat itself over")] = None
+    periodic_tolerance: Annotated[float | None, Real(what="filament lengths")] = None
 
     @field_validator("order", mode="after")
     @classmethod
@@ -413,6 +416,10 @@ class TimeConfig(Section):
         if self.settle_tolerance is not None and self.settle_beats is None:
             raise ConfigError("[time] settle_tolerance needs [time] settle_beats (over how "
                               "many beats the height must be steady).", "[time] settle_tolerance")
+        if self.periodic_tolerance is not None and self.periodic_beats is None:
+            raise ConfigError("[time] periodic_tolerance needs [time] periodic_beats (over how "
+                              "many beats the shape must repeat itself).",
+                              "[time] periodic_tolerance")
         return self
 
 

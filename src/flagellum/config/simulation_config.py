@@ -57,6 +57,12 @@ DEFAULT_BEAT_CYCLES: float = 1.0
 #: many filament lengths over ``settle_beats`` beats for the swimmer to count as settled.
 DEFAULT_SETTLE_TOLERANCE: float = 0.01
 
+#: Default ``[time] periodic_tolerance``: the shape may differ from the shape one beat
+#: earlier by this many filament lengths (at any segment and phase) for the beat to count
+#: as periodic; the solver's own noise is about 1e-7 L at the default tolerance, and 1e-5 L is
+#: 1e-4 of a beat's amplitude (0.1–0.3 L).
+DEFAULT_PERIODIC_TOLERANCE: float = 1e-5
+
 #: Relative tolerance within which ``beat_cycles · period / dt`` counts as an
 #: integer number of steps.
 _STEP_ROUNDING_RTOL = 1e-9
@@ -238,6 +244,7 @@ def _resolve_time(tim: TimeConfig, out: OutputConfig, drv: DrivingConfig,
         for s_name, k_name, v in (("time", "beat_cycles", tim.beat_cycles),
                                   ("time", "steps_per_beat", tim.steps_per_beat),
                                   ("time", "settle_beats", tim.settle_beats),
+                                  ("time", "periodic_beats", tim.periodic_beats),
                                   ("output", "per_beat", out.per_beat)):
             if v is not None:
                 key = key_name(s_name, k_name)
@@ -340,6 +347,10 @@ class SimulationConfig(Frozen):
             raise ConfigError(f"{key} = {fmt(flu.wall_height)} is less than 2 × [filament] "
                               f"radius = {fmt(2.0 * fil.radius)}; the first segment must be "
                               f"at least one diameter above the wall at z = 0.", key)
+        if tim.periodic_beats is not None and sec["output"].per_beat is None:
+            raise ConfigError("[time] periodic_beats needs [output] per_beat (frames at the "
+                              "same phases of every beat, which it compares).",
+                              "[time] periodic_beats")
         if tim.settle_beats is not None and flu.wall_height is None:
             raise ConfigError("[time] settle_beats needs a wall ([fluid] wall_height): it stops "
                               "the run once the height above the wall is steady.",

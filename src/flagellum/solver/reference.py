@@ -110,6 +110,13 @@ class ReferenceStepper:
     def restore_predictor(self, arrays) -> None:  # noqa: ARG002
         """Nothing to restore."""
 
+    def halving_state(self) -> None:
+        """The published solver remembers no halving: None."""
+        return None
+
+    def restore_halving(self, state) -> None:  # noqa: ARG002
+        """Nothing to restore."""
+
     def _guess(self, state: RodState) -> np.ndarray:
         n = self.rod.segments
         x = np.empty(6 * n)

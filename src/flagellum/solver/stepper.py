@@ -40,6 +40,10 @@ from flagellum.solver.predictor import EQUAL_STEP_TOLERANCE, PeriodicPredictor
 from flagellum.solver.residual import StepCoefficients, StepResidual
 from flagellum.state import RodState
 
+#: Scheduled steps without a further halving after which a remembered halving depth is
+#: decreased by one (:class:`HalvingSteps`): a twentieth of a beat at 40 steps a beat.
+HALVING_RELAX_AFTER = 2
+
 
 class StepFailure(RuntimeError):
     """A step could not be solved, even as sub-steps."""
@@ -60,12 +64,16 @@ class StepReport:
     unconverged : int
         1 when the step was accepted without meeting the tolerance (only
         ``method = "reference"`` does that, at its iteration cap), else 0.
+    depth : int
+        The deepest halving of an accepted part: its length is the scheduled step over
+        ``2**depth`` (0: taken whole).
     """
 
     iterations: int = 0
     retries: int = 0
     jacobians: int = 0
     unconverged: int = 0
+    depth: int = 0
 
 
 class HalvingSteps:
@@ -75,10 +83,57 @@ class HalvingSteps:
     when the attempt failed, with the reason in ``last_failure``) and ``max_retries``; the
     state has ``time`` and ``step``. A failed step is split into two half steps that end at
     the same time, recursively, up to ``max_retries`` halvings.
+
+    A subclass that sets ``remembers_halvings`` starts each scheduled step at the depth the
+    last ones needed (:meth:`halving_state`): where a step had to be halved, the next one is
+    taken directly as ``2**depth`` equal parts, and the depth is decreased by one after
+    :data:`HALVING_RELAX_AFTER` scheduled steps that needed no further halving. Where the
+    rod folds onto itself and steps fail step after step (k = 2π, S = 2, A ≥ 17.5 of the
+    thesis's map), this saves the attempts that were bound to fail, each a Jacobian and
+    tens of Broyden iterations; the converged steps are solved to the same tolerance, and
+    are never longer than the scheduled step, so the accuracy is the scheduled step's or
+    better. A run whose steps never fail is not changed at all.
     """
 
     max_retries: int
     last_failure: str
+    remembers_halvings: bool = False
+    _planned_depth: int = 0
+    _calm_steps: int = 0
+
+    def halving_state(self) -> dict[str, int]:
+        """The remembered halving (for checkpoints): ``depth``, the depth the next
+        scheduled step starts at, and ``calm``, the scheduled steps since it last grew."""
+        return {"depth": int(self._planned_depth), "calm": int(self._calm_steps)}
+
+    def restore_halving(self, state: dict[str, int] | None) -> None:
+        """Restore what :meth:`halving_state` returned (None: nothing remembered)."""
+        state = state or {}
+        self._planned_depth = int(state.get("depth", 0))
+        self._calm_steps = int(state.get("calm", 0))
+
+    def _remember(self, planned: int, report: StepReport) -> None:
+        """Update the remembered depth after a scheduled step started at ``planned``."""
+        if report.depth > planned:
+            self._planned_depth, self._calm_steps = report.depth, 0
+            return
+        self._calm_steps += 1
+        if self._planned_depth > 0 and self._calm_steps >= HALVING_RELAX_AFTER:
+            self._planned_depth -= 1
+            self._calm_steps = 0
+
+    def _advance_in_parts(self, state, end_time: float, depth: int,
+                          report: StepReport) -> object:
+        """Advance to ``end_time`` as ``2**depth`` equal parts, each halved further as
+        it needs (within ``max_retries`` halvings in all)."""
+        if depth == 0:
+            return self._advance(state, end_time, 0, report)
+        start, parts = state.time, 2**depth
+        new = state
+        for j in range(1, parts + 1):
+            end = end_time if j == parts else start + (end_time - start) * (j / parts)
+            new = self._advance(new, end, depth, report)
+        return new
 
     def _advance(self, state, end_time: float, depth: int,
                  report: StepReport) -> object:
@@ -86,6 +141,7 @@ class HalvingSteps:
         new = self._attempt(state, step, report)
         if new is not None:
             new.time = end_time
+            report.depth = max(report.depth, depth)
             return new
         if depth >= self.max_retries:
             raise StepFailure(
@@ -116,9 +172,12 @@ class HalvingSteps:
             raise ValueError(f"end_time {end_time!r} must be after the state's time {state.time!r}")
         report = StepReport()
         new = state
+        planned = min(self._planned_depth, self.max_retries) if self.remembers_halvings else 0
         for time in self._sub_step_ends(state, end_time):
-            new = self._advance(new, time, 0, report)
+            new = self._advance_in_parts(new, time, planned, report)
         new.step = state.step + 1
+        if self.remembers_halvings:
+            self._remember(planned, report)
         return new, report
 
     def _sub_step_ends(self, state, end_time: float) -> list[float]:
@@ -194,6 +253,8 @@ class Stepper(HalvingSteps):
         Order of the multistep formula after the first steps: the thesis's BDF2 (2) or the
         BDF3 (3; :meth:`~flagellum.solver.residual.StepResidual.prepare_step`).
     """
+
+    remembers_halvings = True
 
     def __init__(
         self,

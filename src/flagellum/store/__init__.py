@@ -53,16 +53,19 @@ from flagellum.store.reader import (
     run_status,
 )
 from flagellum.store.writer import (
+    KEPT_FROM_ATTR,
     RunWriter,
     consolidate,
     finish_run,
     is_final,
+    keep_window,
     prepare_resume,
     remove_run,
 )
 
 __all__ = [
     "FOLDER_FORMAT_VERSION",
+    "KEPT_FROM_ATTR",
     "FORMAT_VERSION",
     "PARTIAL_SUFFIX",
     "Checkpoint",
@@ -74,6 +77,7 @@ __all__ = [
     "frames_dataset",
     "is_resumable",
     "is_run_folder",
+    "keep_window",
     "iter_run_chunks",
     "load_dataset",
     "open_run",

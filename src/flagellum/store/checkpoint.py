@@ -64,6 +64,11 @@ class Checkpoint:
         (:meth:`flagellum.solver.predictor.PeriodicPredictor.arrays`); None where the
         stepper keeps none (a checkpoint without it resumes with an empty history,
         filled again within a beat).
+    halving : dict, or None
+        The stepper's remembered halving depth
+        (:meth:`flagellum.solver.stepper.HalvingSteps.halving_state`): ``depth`` and
+        ``calm``; None where the stepper remembers none (a checkpoint without it resumes
+        at depth 0, as it was written before the depth was remembered).
     """
 
     state: Any
@@ -74,6 +79,7 @@ class Checkpoint:
     control: dict
     unconverged_since_frame: int = 0
     predictor: dict | None = None
+    halving: dict | None = None
 
 
 def write_checkpoint_group(f, cp: Checkpoint) -> None:
@@ -89,6 +95,9 @@ def write_checkpoint_group(f, cp: Checkpoint) -> None:
     g.attrs["frames"] = int(cp.frames)
     g.attrs["jacobian_stale"] = int(cp.stale)
     g.attrs["unconverged_since_frame"] = int(cp.unconverged_since_frame)
+    if cp.halving is not None:
+        g.attrs["halving_depth"] = int(cp.halving["depth"])
+        g.attrs["halving_calm"] = int(cp.halving["calm"])
     n = s.positions.shape[0]
     if isinstance(s, RodState):  # the layout of every earlier version
         g.dimensions = {"n": n, "joint": n - 1, "three": 3, "four": 4, "unknown": 6 * n}
@@ -224,4 +233,7 @@ def read_checkpoint_group(g, state_class: type | None = None) -> Checkpoint:
                       control=control,
                       unconverged_since_frame=int(g.attrs["unconverged_since_frame"])
                       if "unconverged_since_frame" in g.attrs else 0,
-                      predictor=_read_predictor(g))
+                      predictor=_read_predictor(g),
+                      halving={"depth": int(g.attrs["halving_depth"]),
+                               "calm": int(g.attrs["halving_calm"])}
+                      if "halving_depth" in g.attrs else None)

@@ -76,6 +76,7 @@ from flagellum.store.layout import (
     declared_extras,
     frames_per_chunk,
     partial_folder,
+    plain_value,
     set_attributes,
 )
 from flagellum.store.reader import (
@@ -489,6 +490,77 @@ def consolidate(folder: str | os.PathLike[str], path: str | os.PathLike[str]) ->
                     _copy_group(cp.groups["checkpoint"], out.create_group("checkpoint"))
     except KeyError as exc:  # (an OSError is the disk's: the caller reports it)
         raise RunFileError(f"cannot consolidate {folder} into {path}: {exc}") from None
+    return path
+
+
+#: Root attribute of a run file reduced by :func:`keep_window`: the time of its first
+#: kept frame (the file's frames before it were dropped)
+KEPT_FROM_ATTR = "kept_from_time"
+
+
+def keep_window(path: str | os.PathLike[str], first_time: float, note: str) -> Path:
+    """Reduce a finished run file to its frames from ``first_time`` on, in single precision.
+
+    What a sweep keeps of a run by default (``keep = "analysed"``): the frames its
+    analysis read, with the positions, orientations and every other floating-point frame
+    variable as float32 (``time`` stays float64, so that the phases of the frames are
+    exact), compressed (zlib, shuffled), and no checkpoint (the file cannot be resumed; it
+    is a record of the beat, not a restart). The root attributes are kept, with
+    ``kept_from_time``, ``kept_frames`` (frames of the original run) and ``kept`` (``note``)
+    added, and ``exact_positions`` kept: a float32 position (7 digits) is exact to the
+    analysis, whose noise threshold is 1e-3 of the spacing. Written under a temporary name
+    and renamed onto ``path``: a kill at any instant leaves the whole run or the reduced
+    one.
+
+    Parameters
+    ----------
+    path : path-like
+        A finished run file (format 3, ``RUN.nc``).
+    first_time : float
+        Time of the first frame to keep.
+    note : str
+        What was kept, in words (the ``kept`` attribute).
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    RunFileError
+        If ``path`` is not a finished run file, or no frame is at or after ``first_time``.
+    """
+    import h5netcdf
+
+    path = Path(path)
+    if not path.is_file():
+        raise RunFileError(f"cannot reduce {path}: it is not a finished run file.")
+    with h5netcdf.File(path, "r") as src:
+        time = np.asarray(src.variables["time"][:])
+        start = int(np.searchsorted(time, first_time - 1e-9 * max(abs(first_time), 1e-300)))
+        if start >= time.size:
+            raise RunFileError(f"cannot reduce {path}: no frame at or after t = {first_time}.")
+        with replaced_atomically(path) as tmp, h5netcdf.File(tmp, "w") as out:
+            out.dimensions = {**{name: dim.size for name, dim in src.dimensions.items()},
+                              "time": time.size - start}
+            for name, var in src.variables.items():
+                timed = var.dimensions[:1] == ("time",)
+                data = var[start:] if timed else var[...]
+                if timed and name != "time" and np.asarray(data).dtype.kind == "f":
+                    data = np.asarray(data, dtype=np.float32)
+                    chunks = (min(200, data.shape[0]), *data.shape[1:])
+                    copy = out.create_variable(name, var.dimensions, data=data, chunks=chunks,
+                                               compression="gzip", compression_opts=4,
+                                               shuffle=True)
+                else:
+                    copy = out.create_variable(name, var.dimensions, data=data)
+                for key, value in var.attrs.items():
+                    copy.attrs[key] = value
+            attrs = {key: plain_value(value) for key, value in src.attrs.items()}
+            attrs.update({KEPT_FROM_ATTR: float(time[start]), "kept_frames": int(time.size),
+                          "kept": str(note)})
+            set_attributes(out, attrs)
     return path
 
 

@@ -74,7 +74,7 @@ def plan(sweep: Sweep, points: list[Point], retry_failed: bool = False) -> list[
         toml = p.config.to_toml() if p.config is not None else None
         error = None if p.error is None else f"bad setting: {p.error}"
         tasks.append(RunTask(p.key, toml, error, str(sweep.catalogue), sweep.skip_cycles,
-                             sweep.stability))
+                             sweep.stability, sweep.keep))
     return tasks
 
 

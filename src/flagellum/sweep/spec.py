@@ -5,6 +5,7 @@ A sweep file (TOML)::
     base = "base.toml"            # a `flagellum simulate` configuration, relative to this file
     catalogue = "phase-map-k4pi"  # directory for run files and the table, relative to this file
     skip_cycles = 50              # transient discarded by each run's analysis
+    keep = "analysed"             # what is kept of each run: "analysed", "full" or "record"
     [axes]                        # dotted keys of the simulate configuration; their product
     "driving.S" = [2, 3, 4]       # a scalar for S, A, k means that value on d3, zero on d1, d2
     "driving.A" = { start = 5, stop = 30, step = 2.5 }
@@ -22,7 +23,8 @@ A sweep file (TOML)::
     where = { "driving.k" = 12.566370614359172 }   # optional: only on the panel(s) matching
 
 ``base`` may be left out (the defaults of ``flagellum simulate``), ``catalogue``
-defaults to the sweep file's name without ``.toml``, ``skip_cycles`` to 0. An axis is a
+defaults to the sweep file's name without ``.toml``, ``skip_cycles`` to 0, ``keep`` to
+``"analysed"`` (:data:`KEEP_CHOICES`). An axis is a
 list of values or a range ``{start, stop, step}`` (``stop`` included when it lies on the
 grid) or ``{start, stop, num}`` (``num`` values, both ends included). With
 ``[[points]]`` the runs are every point times every combination of the axes (a path
@@ -44,8 +46,16 @@ from typing import Any
 from flagellum.config import ConfigError, SimulationConfig, config_from_dict
 
 #: the sections of a simulate configuration and their keys
-_TOP_KEYS = ("base", "catalogue", "skip_cycles", "axes", "points", "highlight", "description",
-             "stability")
+_TOP_KEYS = ("base", "catalogue", "skip_cycles", "keep", "axes", "points", "highlight",
+             "description", "stability")
+#: what a sweep keeps of each run once it is analysed (the sweep file's ``keep``):
+#: ``"analysed"`` the frames the analysis read, in single precision, compressed
+#: (:func:`flagellum.store.keep_window`; about 2 MB for 100 beats of 20 frames at N = 50,
+#: against 9 MB for the whole run), ``"full"`` the whole run file as simulated (it can be
+#: resumed), ``"record"`` nothing but the record (the run file is deleted). Every record
+#: is made from the whole run, whatever is kept; ``flagellum sweep SWEEP --full-run KEY``
+#: simulates a point's whole run again (bitwise the same).
+KEEP_CHOICES = ("analysed", "full", "record")
 #: the keys of a sweep file's [stability] table and their defaults (stability_point's)
 STABILITY_DEFAULTS = {"beats": 5, "steps": 200, "seed": 0}
 _VECTOR_KEYS = {("driving", "S"), ("driving", "A"), ("driving", "k")}
@@ -119,6 +129,8 @@ class Sweep:
         The ``[stability]`` settings (``beats``, ``steps``, ``seed``, defaults filled in):
         each point is then the linear stability of its planar beat
         (:func:`flagellum.stability.stability_point`), not a simulation; None: simulations.
+    keep : str
+        What is kept of each run once it is analysed (:data:`KEEP_CHOICES`).
     """
 
     source: Path
@@ -130,6 +142,7 @@ class Sweep:
     description: str = ""
     explicit: list[dict[str, Any]] = field(default_factory=list)
     stability: dict[str, Any] | None = None
+    keep: str = "analysed"
 
     @property
     def keys(self) -> list[str]:
@@ -168,6 +181,7 @@ class Sweep:
             "source": str(self.source),
             "description": self.description,
             "skip_cycles": self.skip_cycles,
+            "keep": self.keep,
             "axes": self.axes,
             "points": self.explicit,
             "keys": self.keys,
@@ -355,6 +369,11 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     if isinstance(skip, bool) or not isinstance(skip, int | float) or not skip >= 0:
         raise ConfigError(f"skip_cycles = {skip!r} must be a number >= 0 (beat cycles).",
                           "skip_cycles")
+    keep = data.get("keep", "analysed")
+    if keep not in KEEP_CHOICES:
+        raise ConfigError(f"keep = {keep!r} is not one of {', '.join(map(repr, KEEP_CHOICES))}: "
+                          "what a sweep keeps of each run (the analysed frames in single "
+                          "precision, the whole run, or the record only).", "keep")
     axes_raw = data.get("axes", {})
     if not isinstance(axes_raw, dict):
         raise ConfigError("[axes] must be a table of dotted keys, e.g. \"driving.S\" = [2, 3].",
@@ -377,7 +396,8 @@ def load_sweep(path: str | os.PathLike[str]) -> Sweep:
     return Sweep(source=source, base=base, catalogue=here / catalogue, skip_cycles=float(skip),
                  axes=axes, highlight=_highlights(data.get("highlight", [])),
                  description=str(data.get("description", "")), explicit=explicit,
-                 stability=_stability(data["stability"]) if "stability" in data else None)
+                 stability=_stability(data["stability"]) if "stability" in data else None,
+                 keep=keep)
 
 
 def _relative(here: Path, value: Any) -> Any:

@@ -25,10 +25,14 @@ import numpy as np
 from flagellum.blas_threads import one_blas_thread
 from flagellum.stops import stop_reason
 from flagellum.store import (
+    KEPT_FROM_ATTR,
+    RunFileError,
     finish_run,
     is_final,
+    keep_window,
     read_run,
     remove_run,
+    run_attributes,
     run_exists,
     run_source,
     run_status,
@@ -58,6 +62,9 @@ class RunTask:
     stability : dict or None
         The sweep's ``[stability]`` settings: the point is then the linear stability of
         its planar beat (no run file); None: a simulation.
+    keep : str
+        What is kept of the run once it is analysed
+        (:data:`flagellum.sweep.spec.KEEP_CHOICES`).
     """
 
     key: str
@@ -66,6 +73,7 @@ class RunTask:
     catalogue: str
     skip_cycles: float
     stability: dict[str, Any] | None = None
+    keep: str = "analysed"
 
 
 def run_path(catalogue: str | os.PathLike[str], key: str) -> Path:
@@ -146,14 +154,43 @@ def _simulate(cfg, path: Path) -> tuple[str, bool]:
     return run(cfg, path).status, False
 
 
-def _growth(cfg, path: Path) -> dict[str, Any]:
+def _growth(cfg, arrays: dict[str, np.ndarray]) -> dict[str, Any]:
     from flagellum.analysis.growth import out_of_plane_growth
 
     if cfg.output.per_beat is None:
         return {"growth_per_beat": None, "growth_trend": "needs [output] per_beat"}
-    position = np.asarray(read_run(path)[0]["position"], dtype=float)
+    position = np.asarray(arrays["position"], dtype=float)
     g = out_of_plane_growth(position, cfg.length, int(cfg.output.per_beat))
     return {"growth_per_beat": g["growth_per_beat"], "growth_trend": g["growth_trend"]}
+
+
+def analysis_skip_cycles(cfg, stop: str | None, end_time: float, skip_cycles: float) -> float:
+    """The transient the analysis of a run discards (beat cycles).
+
+    The sweep's ``skip_cycles``, except for a run ended by the periodic stop (``[time]
+    periodic_beats``) before it: its last ``periodic_beats`` beats, over which the stop
+    saw it repeat itself, are analysed (what the rest of the run would have repeated).
+
+    Parameters
+    ----------
+    cfg : SimulationConfig
+        The run's configuration.
+    stop : str or None
+        :func:`flagellum.stops.stop_reason` of its status.
+    end_time : float
+        Time of its last frame.
+    skip_cycles : float
+        The sweep's transient (beat cycles).
+
+    Returns
+    -------
+    float
+        Beat cycles to skip.
+    """
+    if stop != "periodic" or cfg.beat_period is None or cfg.time.periodic_beats is None:
+        return skip_cycles
+    cycles = end_time / cfg.beat_period
+    return min(skip_cycles, max(0.0, round(cycles - cfg.time.periodic_beats, 9)))
 
 
 def perform(task: RunTask) -> dict[str, Any]:
@@ -169,13 +206,17 @@ def perform(task: RunTask) -> dict[str, Any]:
     dict
         The record, as written to ``CATALOGUE/runs/KEY.json``: ``key``, ``status``
         (``done`` or ``failed``), ``reason`` (why it failed, else None), ``stop``
-        (``"settled"`` for a run ended by ``[time] settle_beats``, which is done,
-        ``"wall"`` for the 2a wall-contact stop, which is failed, else None), ``run_file``
+        (``"settled"`` for a run ended by ``[time] settle_beats`` and ``"periodic"`` for
+        one ended by ``[time] periodic_beats``, which are done, ``"wall"`` for the 2a
+        wall-contact stop, which is failed, else None), ``run_file``
         (relative to the catalogue; empty when there is none), ``run_status`` (the
         file's status), ``seconds`` and ``cpu_seconds`` (wall and CPU time of this call:
         of the last part only for a resumed run), ``resumed`` (whether this call
         continued an interrupted run file), ``skip_cycles``,
-        ``growth_per_beat``, ``growth_trend`` and ``summary`` (:func:`summary`). For a
+        ``growth_per_beat``, ``growth_trend``, ``analysis_skip_cycles`` (the transient the
+        analysis discarded: :func:`analysis_skip_cycles`), ``summary`` (:func:`summary`)
+        and, for a point done, ``kept`` (what is kept of its run, the task's ``keep``;
+        ``run_file`` is empty for ``"record"``). For a
         stability task (:attr:`RunTask.stability`) no run file and an empty summary, and
         ``stability``: the dictionary of :func:`flagellum.stability.stability_point`.
 
@@ -193,7 +234,7 @@ def perform(task: RunTask) -> dict[str, Any]:
         old = read_record(task.catalogue, task.key)
         if old is not None and old.get("skip_cycles") == task.skip_cycles:
             return old
-        record = _record(task)
+        record = _record(task, old)
         record["seconds"] = round(time.perf_counter() - start, 3)
         record["cpu_seconds"] = round(time.thread_time() - cpu, 3)
         path = record_path(task.catalogue, task.key)
@@ -202,7 +243,7 @@ def perform(task: RunTask) -> dict[str, Any]:
         return record
 
 
-def _record(task: RunTask) -> dict[str, Any]:
+def _record(task: RunTask, old: dict | None = None) -> dict[str, Any]:
     from flagellum.analysis import beat_report
     from flagellum.config import ConfigError, config_from_toml
 
@@ -218,6 +259,7 @@ def _record(task: RunTask) -> dict[str, Any]:
     path = run_path(task.catalogue, task.key)
     try:
         cfg = config_from_toml(task.config_toml)
+        _drop_reduced(cfg, path, task.skip_cycles)
         status, record["resumed"] = _simulate(cfg, path)
     except ConfigError as exc:  # e.g. an unusable [initial] start_from
         record["reason"] = f"bad setting: {exc}"
@@ -232,20 +274,70 @@ def _record(task: RunTask) -> dict[str, Any]:
     record["run_file"] = str(path.relative_to(task.catalogue))
     record["run_status"] = status
     record["stop"] = stop_reason(status)
-    if status != "completed" and record["stop"] != "settled":
+    if status != "completed" and record["stop"] not in ("settled", "periodic"):
         record["reason"] = status
         return record
     try:
-        record.update(_growth(cfg, path))
-        record["summary"] = summary(beat_report(str(path), skip_cycles=task.skip_cycles).to_dict())
+        arrays, attrs = read_run(path)
+        reduced = attrs.get(KEPT_FROM_ATTR)
+        if reduced is None:
+            record.update(_growth(cfg, arrays))
+        else:  # the early beats are gone: the growth is the record's that saw them
+            for name in ("growth_per_beat", "growth_trend"):
+                record[name] = (old or {}).get(name)
+        skip = analysis_skip_cycles(cfg, record["stop"], float(arrays["time"][-1]),
+                                    task.skip_cycles)
+        record["analysis_skip_cycles"] = skip
+        # the analysis counts cycles from the file's first frame
+        in_file = skip if reduced is None else \
+            max(0.0, round(skip - float(reduced) / cfg.beat_period, 9))
+        report = beat_report(str(path), skip_cycles=in_file).to_dict()
+        report["skip_cycles"] = skip  # counted from the run's start, as the sweep counts
+        record["summary"] = summary(report)
     except (KeyboardInterrupt, SystemExit):
         raise
     except Exception as exc:  # noqa: BLE001
         record["reason"] = f"analysis error: {type(exc).__name__}: {exc}"
         return record
     record["status"] = "done"
+    record["kept"] = _keep(task, path, float(report["time_start"]), skip)
+    if task.keep == "record":
+        record["run_file"] = ""
     return record
 
+
+def _keep(task: RunTask, path: Path, first_time: float, skip: float) -> str:
+    """Keep what the task asks of its analysed run file; say what was kept."""
+    if task.keep == "full":
+        return "full"
+    if task.keep == "record":
+        remove_run(path)
+        return "record"
+    if run_attributes(path).get(KEPT_FROM_ATTR) is None:
+        keep_window(path, first_time,
+                    f"analysed window (from {skip:g} beat cycles, sweep skip_cycles = "
+                    f"{task.skip_cycles:g}), single precision")
+    return "analysed"
+
+
+def _drop_reduced(cfg, path: Path, skip_cycles: float) -> None:
+    """Remove a reduced run file (:func:`flagellum.store.keep_window`) whose frames start
+    after the window ``skip_cycles`` asks for: the point is then simulated again. (A window
+    that starts later is analysed from the reduced file.)"""
+    if not path.is_file():
+        return
+    try:
+        attrs = run_attributes(path)
+    except RunFileError:
+        return
+    kept_from = attrs.get(KEPT_FROM_ATTR)
+    if kept_from is None or cfg.beat_period is None:
+        return
+    end = float(read_run(path)[0]["time"][-1])
+    wanted = analysis_skip_cycles(cfg, stop_reason(str(attrs.get("status", ""))),
+                                  end, skip_cycles) * cfg.beat_period
+    if wanted < float(kept_from) * (1 - 1e-9) - 1e-300:
+        remove_run(path)
 
 
 def _stability_record(task: RunTask, record: dict[str, Any]) -> dict[str, Any]:
