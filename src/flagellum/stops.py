@@ -147,8 +147,9 @@ class SettleMonitor:
 
 
 #: Least decay rate of the out-of-plane extent (per beat, of ``ln σ3``) for a planar beat
-#: to count as stable: far enough from 0 that the sign of the rate is not in doubt
-#: (the rates the thesis's map measures are −0.1 to −0.5 where planar beats are stable)
+#: to count as stable, the extent falling at every one of the beats: the rates of the
+#: thesis's map are −0.002 to −0.5 where planar beats are stable (slowest at large S), and
+#: a fall of 5 % over 10 beats, at every beat, is far above the solver's noise there
 PERIODIC_DECAY = 0.005
 #: Largest out-of-plane extent σ3/L of a planar beat the planar stop accepts (inside the
 #: linear window of :mod:`flagellum.analysis.growth`, 1e-3)
