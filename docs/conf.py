@@ -36,7 +36,9 @@ extensions = [
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 root_doc = "index"
 exclude_patterns = ["_build", "**/runs/**", "gallery_scripts/README.rst",
-                    "gallery/*.ipynb", "gallery/*.py", "gallery/*.zip"]
+                    "gallery/*.ipynb", "gallery/*.py", "gallery/*.zip",
+                    # a study's report in progress (issue 31), until it is in the toctree
+                    "reports/map-convergence.md"]
 suppress_warnings: list[str] = []
 
 # the user guide's pages link to each other as files (they read on GitHub too)

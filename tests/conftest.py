@@ -26,6 +26,7 @@ REFERENCE_FILES = (
     "free_rpy_S9_A15_k4pi_tight.npz",
     "wall_rpy_S9_A12_k4pi_h03.npz",
     "wall_rpy_S9_A12_k4pi_h03_tight.npz",
+    "twoaxis_S7_A0-12-12_k0-4pi-2pi.npz",
     "long_free_rpy_S5_A5_k2pi_dt1.6e-7_first12.npz",
     "long_free_rpy_S5_A5_k2pi_dt1.6e-8_first12.npz",
     "long_free_rpy_S9_A10_k4pi_dt1.6e-7_first12.npz",

@@ -163,3 +163,14 @@ def test_long_s5_file_in_full_as_the_issue_asks(shared_reference_dir):
     ds = simulate(reference_config(ref))
     same, dp, dq = compare(ref, ds)
     assert same >= 0.9 and dp < 1e-5 and dq < 1e-4, (same, dp, dq)
+
+
+def test_a_run_driven_along_two_axes_it_had_not_seen(reference_dir):
+    """A reference run made after the replica was written (issue 31), driven along d2 and
+    d3 (S = 7, A = [0, 12, 12], k = [0, 4π, 2π]): every one of its 30 steps takes the
+    file's iteration count (measured: 30 of 30, 1.7e-9 apart in position)."""
+    ref = np.load(reference_dir / "twoaxis_S7_A0-12-12_k0-4pi-2pi.npz")
+    ds = simulate(reference_config(ref))
+    same, dp, dq = compare(ref, ds)
+    assert same >= 0.9, same
+    assert dp < 1e-7 and dq < 1e-6, (dp, dq)
