@@ -2,6 +2,7 @@
 
     python -m studies.map_convergence write          # the sweep files, studies/map_convergence/
     python -m studies.map_convergence table          # the catalogues → the comparison table
+    python -m studies.map_convergence points         # the chosen points
 
 Issue 31, "the map, converged". Every map so far is at N = 50 segments; this study runs
 the points of the map that lie on its transition lines (a point whose letter differs from
@@ -11,8 +12,8 @@ either couplings) at finer resolution and a smaller step, with everything else t
 20 frames a beat, the first 50 beats discarded by the analysis):
 
 * **N = 50** (the map's filament: a = 0.01, ΔL = 0.02, touching spheres), recomputed with
-  the code of this commit for both couplings, beside the letter grids of docs/sweeps.md
-  (made with an earlier solver);
+  the current code for both couplings (commit 921bbc3 for the committed results), beside
+  the letter grids of docs/sweeps.md (made with an earlier solver);
 * **N = 100 at a/L = 1/100** (a = 0.01, ΔL = 0.01: overlapping spheres), with the correct
   couplings (``swan-brady``). The thesis lists the radius a/L as one of the dimensionless
   parameters of the problem (ch. 3: S, A, k, a/L, K_T/K_B, GL²/K_B; ch. 4 sets
@@ -44,6 +45,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import statistics
 from collections import Counter
 from pathlib import Path
 from typing import Any
@@ -165,12 +167,32 @@ def parse_grid(text: str) -> dict[Point, str]:
 
 
 def in_corner(p: Point) -> bool:
-    """True in the folded-rod corner (k = 2π, S = 2–6, A ≥ 17.5): labels depend on the path."""
+    """True in the folded-rod corner (k = 2π, S = 2–6, A ≥ 17.5): labels depend on the path.
+
+    Parameters
+    ----------
+    p : (int, int, float)
+        ``(k/π, S, A)``.
+
+    Returns
+    -------
+    bool
+    """
     return p[0] == 2 and 2 <= p[1] <= 6 and p[2] >= 17.5
 
 
 def neighbours(p: Point) -> list[Point]:
-    """The grid neighbours of a point: left, right, below, above (those on the grid)."""
+    """The grid neighbours of a point: left, right, below, above (those on the grid).
+
+    Parameters
+    ----------
+    p : (int, int, float)
+        ``(k/π, S, A)``.
+
+    Returns
+    -------
+    list of (int, int, float)
+    """
     k, s, a = p
     j = A_VALUES.index(a)
     out = [(k, s + d, a) for d in (-1, 1) if s + d in S_VALUES]
@@ -178,7 +200,17 @@ def neighbours(p: Point) -> list[Point]:
 
 
 def transition_points(grid: dict[Point, str]) -> set[Point]:
-    """Points with a decided label and a neighbour of another label (failed ones ignored)."""
+    """Points with a decided label and a neighbour of another label (failed ones ignored).
+
+    Parameters
+    ----------
+    grid : dict
+        ``(k/π, S, A) → letter`` (:func:`parse_grid`).
+
+    Returns
+    -------
+    set of (int, int, float)
+    """
     return {p for p, v in grid.items() if v not in "?x"
             and any(grid[q] not in (v, "x") for q in neighbours(p))}
 
@@ -326,6 +358,7 @@ def _letter(entry: dict[str, Any] | None) -> str:
 
 
 def _decided(letter: str) -> bool:
+    """True for the letter of a decided beat type (not undetermined, failed or missing)."""
     return letter in "PRHCQ"
 
 
@@ -337,14 +370,17 @@ def _line(p: Point, grid: dict[Point, str]) -> str:
 
 
 def table() -> dict[str, Any]:
-    """The comparison: one row per point, and the counts of moved labels.
+    """The comparison: one row per point, the counts of moved labels and the summaries.
 
     Returns
     -------
     dict
-        ``points`` (per point: k, S, A, corner, and per couplings the grid letter, the
-        recomputed N = 50, N = 100, N = 200, dt/2 results with confidences and CPU
-        seconds) and ``counts`` (per comparison: compared, moved, the moves).
+        ``points`` (per point: k, S, A, corner, and per couplings the grid letter, its
+        transition line and the results of each level that ran it: ``n50``, ``n100``,
+        ``n100t``, ``n200t``, ``n50_dt2``, each :func:`read_sweep`'s entry), ``counts``
+        (per comparison of :func:`_pairs`: compared, moved, the moves), ``couplings``
+        (:func:`couplings_differences`), ``quantities`` (:func:`quantity_changes`),
+        ``costs`` (:func:`costs`) and ``statements`` (:func:`statements`).
     """
     res = {name: read_sweep(name) for name in SWEEP_SETS}
     grids = {t: parse_grid(g) for t, g in GRIDS.items()}
@@ -359,15 +395,42 @@ def table() -> dict[str, Any]:
             for tag, name in (("n50", f"n50-{t}"), ("n100", f"n100-{t}"),
                               ("n100t", f"n100t-{t}"), ("n200t", f"n200t-{t}"),
                               ("n50_dt2", f"n50dt2-{t}")):
-                e = res.get(name, {}).get(p)
-                if tag == "n100t" and e is None:
-                    e = res.get(f"{name}-sample", {}).get(p)
+                # n100t: the full sweep or the N = 200 sample's own (the same runs)
+                found = [e for e in (res.get(name, {}).get(p),
+                                     res.get(f"{name}-sample", {}).get(p)) if e is not None]
+                e = next((e for e in found if e["status"] == "done"), found[0] if found else None)
                 if e is not None:
                     cols[tag] = e
             row[t] = cols
         rows.append(row)
-    return {"points": rows, "counts": _counts(rows), "quantities": quantity_changes(rows),
-            "costs": costs(rows), "statements": statements(rows)}
+    return {"points": rows, "counts": _counts(rows), "couplings": couplings_differences(rows),
+            "quantities": quantity_changes(rows), "costs": costs(rows),
+            "statements": statements(rows)}
+
+
+def couplings_differences(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Where the two couplings give different labels, at each resolution run with both.
+
+    Parameters
+    ----------
+    rows : list of dict
+        The per-point rows of :func:`table`.
+
+    Returns
+    -------
+    list of dict
+        Per level (``grid_n50``, ``n50``, ``n100t``, ``n50_dt2``): the points with a
+        decided label in both, and those that differ (swan-brady → authors).
+    """
+    out = []
+    for tag in ("grid_n50", "n50", "n100t", "n50_dt2"):
+        both = [(r, _get(r["swan-brady"], tag), _get(r["authors"], tag)) for r in rows]
+        both = [(r, x, y) for r, x, y in both if _decided(x) and _decided(y)]
+        if both:
+            out.append({"level": tag, "compared": len(both),
+                        "differ": [f"k={r['k_over_pi']}π S={r['S']} A={r['A']:g}: {x}→{y}"
+                                   for r, x, y in both if x != y]})
+    return out
 
 
 def quantity_changes(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -384,8 +447,9 @@ def quantity_changes(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
         Per comparison of :func:`_pairs` (the grid aside) and quantity: the points
         compared and the median, 90th percentile and largest change (relative for the
         swimming speed and the beat frequency, absolute for the out-of-plane extent σ3/L
-        and the roll rate in turns per beat), and for the speed the median over planar
-        beats alone (their speed is not small).
+        and the roll rate in turns per beat; of the magnitudes, the sense of a roll being
+        chosen by the start; the 90th percentile is the nearest rank), and for the speed
+        the median over planar beats alone (their speed is not small).
     """
     out = []
     for t, a, b, what in _pairs():
@@ -397,18 +461,20 @@ def quantity_changes(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
             continue
         for q, relative in (("swimming_speed", True), ("beat_frequency", True),
                             ("out_of_plane_extent", False), ("roll_rate", False)):
-            d = [(abs(y[q] - x[q]) / abs(x[q]) if relative else abs(y[q] - x[q]), x["label"])
+            # magnitudes: the roll's sense (and a helix's hand) is chosen by the start
+            d = [(abs(abs(y[q]) - abs(x[q])) / abs(x[q]) if relative
+                  else abs(abs(y[q]) - abs(x[q])), x["label"])
                  for x, y, _ in same
                  if x.get(q) is not None and y.get(q) is not None and (x[q] or not relative)]
             if not d:
                 continue
             v = sorted(c for c, _ in d)
             entry = {"couplings": t, "from": a, "to": b, "what": what, "quantity": q,
-                     "relative": relative, "points": len(v), "median": v[len(v) // 2],
-                     "p90": v[int(0.9 * (len(v) - 1))], "max": v[-1]}
-            planar = sorted(c for c, lab in d if lab == "planar")
+                     "relative": relative, "points": len(v), "median": statistics.median(v),
+                     "p90": v[max(0, math.ceil(0.9 * len(v)) - 1)], "max": v[-1]}
+            planar = [c for c, lab in d if lab == "planar"]
             if q == "swimming_speed" and planar:
-                entry["median_planar"] = planar[len(planar) // 2]
+                entry["median_planar"] = statistics.median(planar)
                 entry["planar_points"] = len(planar)
             out.append(entry)
     return out
@@ -434,7 +500,8 @@ def costs(rows: list[dict[str, Any]]) -> dict[str, Any]:
                        if tag in r[t] and r[t][tag].get("cpu_seconds") is not None)
             if c:
                 out[f"{t} {tag}"] = {"runs": len(c), "mean": sum(c) / len(c),
-                                     "median": c[len(c) // 2], "max": c[-1], "total": sum(c)}
+                                     "median": statistics.median(c), "max": c[-1],
+                                     "total": sum(c)}
     return out
 
 
@@ -443,8 +510,8 @@ def statements(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
     For each couplings: on the N = 50 letter grid as it is, and on the same grid with the
     study's points replaced by their recomputed N = 50 labels and by their N = 100
-    labels (``n100`` for swan-brady, ``n100t`` for authors); the other points of the map
-    keep their grid labels.
+    labels (``n100`` and ``n100t`` for swan-brady, ``n100t`` for authors); the other
+    points of the map keep their grid labels.
 
     Parameters
     ----------
@@ -459,10 +526,10 @@ def statements(rows: list[dict[str, Any]]) -> dict[str, Any]:
     from studies.thesis_maps import check
 
     out: dict[str, Any] = {}
-    for t, fine in (("swan-brady", "n100"), ("authors", "n100t")):
+    for t, fine in (("swan-brady", ("n100", "n100t")), ("authors", ("n100t",))):
         grid = parse_grid(GRIDS[t])
         versions: dict[str, Any] = {}
-        for version, tag in (("grid_n50", None), ("n50", "n50"), (fine, fine)):
+        for version, tag in (("grid_n50", None), ("n50", "n50"), *((f, f) for f in fine)):
             labels = {p: NAMES[v] if v != "x" else "[failed]" for p, v in grid.items()}
             replaced = 0
             for r in rows:
@@ -490,7 +557,6 @@ def _pairs() -> list[tuple[str, str, str, str]]:
             ("swan-brady", "n50", "n100t", "N = 50 (a/L = 1/100) → 100 (a/L = 1/200, ΔL = 2a)"),
             ("swan-brady", "n100", "n100t", "N = 100: a/L = 1/100 → 1/200"),
             ("swan-brady", "n100t", "n200t", "N = 100 → 200 at a/L = 1/200"),
-            ("swan-brady", "n50", "n200t", "N = 50 (a/L = 1/100) → 200 (a/L = 1/200)"),
             ("swan-brady", "n50", "n50_dt2", "N = 50: 40 → 80 steps a beat"),
             ("authors", "n50", "n50_dt2", "N = 50: 40 → 80 steps a beat")]
 
@@ -514,14 +580,27 @@ def _counts(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
             "moved": len(moved),
             "planar_vs_3d_moved": sum((x == "P") != (y == "P") for _, x, y in moved),
             "moves": dict(Counter(f"{x}→{y}" for _, x, y in moved)),
-            "points": [f"k={r['k_over_pi']}π S={r['S']} A={r['A']:g}: {x}→{y} ({r[t]['line']})"
+            "points": [f"k={r['k_over_pi']}π S={r['S']} A={r['A']:g}: {x}→{y} "
+                       f"({r[t]['line'] or 'no line in this grid'})"
                        for r, x, y in moved],
         })
     return out
 
 
 def markdown(result: dict[str, Any]) -> str:
-    """The per-point table and the counts, as markdown."""
+    """The per-point table and the counts, as markdown.
+
+    Parameters
+    ----------
+    result : dict
+        The output of :func:`table`.
+
+    Returns
+    -------
+    str
+        Two markdown tables (bold: a label that differs from the recomputed N = 50 one of
+        the same couplings; for N = 50 from the grid, for N = 200 from ``n100t``).
+    """
     head = ("| k | S | A | line (sb) | grid sb | N50 sb | N100 sb | N100t sb | N200t sb | "
             "dt/2 sb | grid au | N50 au | N100t au | dt/2 au |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
@@ -552,6 +631,79 @@ def markdown(result: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def statements_markdown(result: dict[str, Any]) -> str:
+    """The thesis's statements on each version of the map (:func:`statements`), as markdown.
+
+    Parameters
+    ----------
+    result : dict
+        The output of :func:`table`.
+
+    Returns
+    -------
+    str
+        One markdown table, a row per couplings and version of the map.
+    """
+    lines = ["| couplings | map | replaced | R at 4π | 3D share 2π / 4π | helical of 3D at 4π | "
+             "complex at interfaces 2π, 4π | sea urchin agrees at A | bull box | "
+             "bull planar beyond 3.5× |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for t, versions in result["statements"].items():
+        for version, c in versions.items():
+            two, four = c["per_k"]["2π"], c["per_k"]["4π"]
+            n3d = sum(four["counts"].get(b, 0) for b in THREE_D)
+            urchin = ", ".join(f"{r['A']:g}" for r in c["sea_urchin"] if r["agrees"]) or "none"
+            box = Counter(c["bull_rolling_box"].values())
+            beyond = c["bull_planar_beyond_3.5x"]
+            lines.append(
+                f"| {t} | {version} | {c['replaced']} | "
+                f"{four['counts'].get('rolling-planar', 0)} | "
+                f"{two['three_d_fraction']:.3f} / {four['three_d_fraction']:.3f} | "
+                f"{four['counts'].get('helical', 0)} of {n3d} | "
+                f"{two['complex_at_interface'][0]} of {two['complex_at_interface'][1]}, "
+                f"{four['complex_at_interface'][0]} of {four['complex_at_interface'][1]} | "
+                f"{urchin} | {', '.join(f'{n} {b}' for b, n in box.items())} | "
+                f"{beyond['planar']} of {beyond['points']} |")
+    return "\n".join(lines)
+
+
+def numbers_markdown(result: dict[str, Any]) -> str:
+    """The changes of the analysed numbers and the costs, as the rows of two markdown tables.
+
+    Parameters
+    ----------
+    result : dict
+        The output of :func:`table` (its ``quantities`` and ``costs``).
+
+    Returns
+    -------
+    str
+        The rows (no header) of the two tables, a blank line between them.
+    """
+    lines = []
+    by: dict[tuple[str, str, str], dict[str, Any]] = {}
+    for q in result["quantities"]:
+        by.setdefault((q["couplings"], q["from"], q["to"]), {"what": q["what"]})[q["quantity"]] = q
+    def spread(q: dict[str, Any] | None, pct: bool) -> str:
+        if q is None:
+            return "–"
+        values = (q["median"], q["p90"], q["max"])
+        return " / ".join(f"{100 * x:.1f} %" if pct else f"{x:.1e}" for x in values)
+
+    for (t, _, _), qs in by.items():
+        speed = qs.get("swimming_speed", {})
+        planar = (f"{100 * speed['median_planar']:.1f} % ({speed['planar_points']})"
+                  if "median_planar" in speed else "–")
+        lines.append(f"| {t}: {qs['what']} | {speed.get('points', '–')} | "
+                     f"{spread(qs.get('swimming_speed'), True)} | {planar} | "
+                     f"{spread(qs.get('out_of_plane_extent'), False)} | "
+                     f"{spread(qs.get('roll_rate'), False)} |")
+    lines.append("")
+    for name, c in result["costs"].items():
+        lines.append(f"| {name} | {c['runs']} | {c['mean']:.1f} | {c['median']:.1f} | "
+                     f"{c['max']:.1f} | {c['total']:.0f} |")
+    return "\n".join(lines)
+
+
 def main(argv: list[str] | None = None) -> None:
     """``write`` the sweep files or read the catalogues into the ``table``."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -571,6 +723,14 @@ def main(argv: list[str] | None = None) -> None:
         args.json.write_text(json.dumps(result, indent=1, ensure_ascii=False) + "\n",
                              encoding="utf-8")
         print(markdown(result))
+        print()
+        print(statements_markdown(result))
+        print()
+        print(numbers_markdown(result))
+        print()
+        for c in result["couplings"]:
+            print(f"swan-brady → authors at {c['level']}: {len(c['differ'])} of "
+                  f"{c['compared']} differ: {'; '.join(c['differ'])}")
 
 
 if __name__ == "__main__":
