@@ -76,7 +76,6 @@ import json
 import logging
 import math
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -664,19 +663,11 @@ def machine() -> dict:
     from importlib.metadata import version
 
     import flagellum
+    from flagellum.bench import machine as bench_machine
 
-    info: dict[str, Any] = {"nproc": os.cpu_count(), "python": sys.version.split()[0],
-                            "platform": platform.platform(), "numpy": np.__version__,
+    info: dict[str, Any] = {"nproc": os.cpu_count(), **bench_machine(),
                             "numba": numba.__version__, "flagellum": flagellum.__version__,
                             "pyelastica": version("pyelastica")}
-    try:
-        with open("/proc/cpuinfo") as fh:
-            for line in fh:
-                if line.startswith("model name"):
-                    info["cpu"] = line.split(":", 1)[1].strip()
-                    break
-    except OSError:
-        pass
     try:
         info["nproc"] = int(subprocess.run(["nproc"], capture_output=True, text=True,
                                            check=True).stdout)
